@@ -1,0 +1,351 @@
+"""``Component``: the unit of modelling, and ``connect()``.
+
+A component is a plain class. Its ``__init__`` declares parameters,
+variables, ports and subcomponents (as attributes) and joins ports with
+``connect``; ``equations()`` returns its equations as a list, in the order
+of the physics. An equation is written ``lhs == rhs`` with CasADi
+expressions (or as a bare residual expression, meaning ``expr == 0``).
+
+A subsystem exposes an inner port as its own by assigning it:
+``self.port_a = self.pipe1.port_a``.
+
+Every non-partial component is checked for balance (equations equal
+unknowns, as Modelica's balanced-model rule counts them) the first time it
+is placed in a parent or flattened; a mismatch raises
+:class:`UnbalancedComponentError` naming the component.
+"""
+
+import math
+
+import casadi as ca
+
+from ..errors import ConnectionError_, ModelDefinitionError
+from .ports import Port, SignalPort
+from .variables import Discrete, InStream, Parameter, Variable, lookup
+
+
+class Equation:
+    """A residual ``lhs - rhs = 0`` with an optional label for reports."""
+
+    __slots__ = ("residual", "label", "lhs", "rhs")
+
+    def __init__(self, lhs, rhs=0, label=None):
+        self.lhs = ca.SX(lhs)
+        self.rhs = ca.SX(rhs)
+        self.residual = self.lhs - self.rhs
+        self.label = label
+
+
+def eq(lhs, rhs=0, label=None):
+    """Build an equation ``lhs == rhs`` carrying a label (e.g. 'energy balance')."""
+    return Equation(lhs, rhs, label)
+
+
+def as_equations(items, where):
+    """Normalize what ``equations()`` returned into scalar :class:`Equation` objects."""
+    out = []
+    for item in items:
+        if isinstance(item, Equation):
+            e = item
+        elif isinstance(item, (ca.SX, float, int)):
+            item = ca.SX(item)
+            if item.numel() == 1 and item.is_op(ca.OP_EQ):
+                e = Equation(item.dep(0), item.dep(1))
+            elif item.numel() > 1:
+                out.extend(as_equations([item[i] for i in range(item.numel())], where))
+                continue
+            else:
+                e = Equation(item, 0)
+        elif isinstance(item, bool):
+            raise ModelDefinitionError(
+                f"{where}: an equation evaluated to the Python bool {item}",
+                hint="write equations with CasADi symbols; a comparison of two numbers is not an equation")
+        else:
+            raise ModelDefinitionError(
+                f"{where}: equations() returned {type(item).__name__}, not an equation",
+                hint="return a list of `lhs == rhs` CasADi expressions")
+        if e.residual.numel() > 1:
+            for i in range(e.residual.numel()):
+                out.append(Equation(e.lhs[i] if e.lhs.numel() > 1 else e.lhs,
+                                    e.rhs[i] if e.rhs.numel() > 1 else e.rhs, e.label))
+        else:
+            out.append(e)
+    return out
+
+
+class Event:
+    """A zero crossing of ``condition`` and what happens there.
+
+    Parameters
+    ----------
+    condition : SX
+        Expression whose sign change triggers the event.
+    direction : int
+        +1 rising only, -1 falling only, 0 both.
+    update : dict {discrete symbol: SX}
+        New values of discrete variables, computed from the values just
+        before the event.
+    reinit : dict {state symbol: SX}
+        New values of states.
+    """
+
+    def __init__(self, condition, direction=0, update=None, reinit=None, label=None):
+        self.condition = ca.SX(condition)
+        self.direction = direction
+        self.update = dict(update or {})
+        self.reinit = dict(reinit or {})
+        self.label = label
+        self.owner = None
+
+
+class Component:
+    """Base class of every model part.
+
+    Parameters
+    ----------
+    name : str
+        Instance name, used in variable paths (``pump.port_a.p``) and errors.
+
+    Class attributes
+    ----------------
+    partial : bool
+        True for bases that only hold port bookkeeping; they are not
+        balance-checked.
+    """
+
+    partial = False
+
+    def __init__(self, name):
+        object.__setattr__(self, "_ready", False)
+        if not isinstance(name, str) or not name.replace("_", "a").isalnum():
+            raise ModelDefinitionError(f"component name {name!r} is not a valid identifier",
+                                       hint="use letters, digits and underscores")
+        self.name = name
+        self.parent = None
+        self.parameters = {}
+        self.variables = {}
+        self.discretes = {}
+        self.ports = {}
+        self.exposed = {}
+        self.children = {}
+        self.connections = []  # list of lists of ports, as given to connect()
+        self._events = []
+        self._instreams = {}
+        self._balance_checked = False
+        self._ready = True
+
+    # -- declarations -----------------------------------------------------
+    def parameter(self, name, value, unit="1", min=-math.inf, max=math.inf, description=""):
+        """Declare a parameter; returns its symbol. Range is checked now."""
+        p = Parameter(name, self, value, unit, min, max, description)
+        self._declare(name, p, self.parameters)
+        return p.sym
+
+    def variable(self, name, start=0.0, unit="1", nominal=1.0, fixed=None, description="",
+                 min=-math.inf, max=math.inf):
+        """Declare an unknown; returns its symbol. ``start`` in ``unit``."""
+        v = Variable(name, self, start, unit, nominal, fixed, description, min, max)
+        self._declare(name, v, self.variables)
+        return v.sym
+
+    def discrete(self, name, start=0.0, unit="1", description=""):
+        """Declare a variable that changes only at events; returns its symbol."""
+        d = Discrete(name, self, start, unit, description)
+        self._declare(name, d, self.discretes)
+        return d.sym
+
+    def port(self, name, domain, reference=False, description=""):
+        """Declare a physical port of ``domain``; returns the :class:`Port`.
+
+        ``reference=True`` marks the port as fixing the potential level of
+        its network (a pressure reference).
+        """
+        p = Port(name, self, domain, reference, description)
+        self._check_free(name)
+        self.ports[name] = p
+        object.__setattr__(self, name, p)
+        return p
+
+    def input(self, name, unit="1", start=0.0, nominal=1.0, description=""):
+        """Declare a causal input signal; returns its symbol."""
+        return self._signal(name, "input", unit, start, nominal, description)
+
+    def output(self, name, unit="1", start=0.0, nominal=1.0, description=""):
+        """Declare a causal output signal; returns its symbol (define it by an equation)."""
+        return self._signal(name, "output", unit, start, nominal, description)
+
+    def _signal(self, name, direction, unit, start, nominal, description):
+        p = SignalPort(name, self, direction, unit, start, nominal, description)
+        self._check_free(name)
+        self.ports[name] = p
+        return p.value
+
+    def event(self, condition, direction=0, update=None, reinit=None, label=None):
+        """Declare a zero-crossing event (see :class:`Event`)."""
+        ev = Event(condition, direction, update, reinit, label)
+        ev.owner = self
+        self._events.append(ev)
+        return ev
+
+    def instream(self, stream_symbol):
+        """The stream value arriving at a port: Modelica's ``inStream()``."""
+        decl = lookup(stream_symbol)
+        if not isinstance(decl, Variable) or not decl.is_stream:
+            raise ModelDefinitionError(
+                f"{self.label}: instream() takes a port's stream variable, got {stream_symbol}",
+                hint="write instream(self.port_a.h_outflow)")
+        key = decl.sym.element_hash()
+        if key not in self._instreams:
+            self._instreams[key] = InStream(decl)
+        return self._instreams[key].sym
+
+    def _declare(self, name, decl, table):
+        self._check_free(name)
+        table[name] = decl
+        object.__setattr__(self, name, decl.sym)
+
+    def _check_free(self, name):
+        if name in self.parameters or name in self.variables or name in self.ports \
+                or name in self.children or name in self.discretes:
+            raise ModelDefinitionError(f"{self.label}: '{name}' is declared twice",
+                                       hint="give each parameter, variable and port its own name")
+
+    def __setattr__(self, name, value):
+        if getattr(self, "_ready", False):
+            if isinstance(value, Component) and name != "parent":
+                if value.parent is not None and value.parent is not self:
+                    raise ModelDefinitionError(
+                        f"{value.label} is already part of {value.parent.label}",
+                        hint="create a new instance for each place it is used")
+                if value.name != name:
+                    value.name = name  # the attribute name is the instance name
+                value.check_balance()
+                value.parent = self
+                self.children[name] = value
+            elif isinstance(value, (Port, SignalPort)) and value.owner is not self:
+                self.exposed[name] = value
+        object.__setattr__(self, name, value)
+
+    def add(self, component):
+        """Add a subcomponent under its own name (for generated layouts); returns it."""
+        setattr(self, component.name, component)
+        return component
+
+    # -- structure --------------------------------------------------------
+    def equations(self):
+        """Return this component's own equations (not those of children)."""
+        return []
+
+    def events(self):
+        """Return this component's events (declared with :meth:`event`)."""
+        return list(self._events)
+
+    @property
+    def path(self):
+        """Dotted path below the root ('' for the root itself)."""
+        if self.parent is None:
+            return ""
+        up = self.parent.path
+        return f"{up}.{self.name}" if up else self.name
+
+    @property
+    def label(self):
+        """How errors name this component: its path, or its name at the root."""
+        return self.path or self.name
+
+    def walk(self):
+        """Yield this component and all below it, depth first."""
+        yield self
+        for c in self.children.values():
+            yield from c.walk()
+
+    def connect(self, *ports):
+        """Join ports of one domain (see module :func:`connect`)."""
+        ports = [resolve_port(p) for p in ports]
+        if len(ports) < 2:
+            raise ConnectionError_("connect() needs at least two ports")
+        first = ports[0]
+        for other in ports[1:]:
+            check_compatible(first, other)
+        outputs = [p for p in ports if isinstance(p, SignalPort) and p.direction == "output"]
+        if len(outputs) > 1:
+            raise ConnectionError_(
+                f"cannot connect two signal outputs: {outputs[0].path} and {outputs[1].path}",
+                hint="an input may be driven by one output only; connect an output to inputs")
+        self.connections.append(ports)
+
+    def check_balance(self):
+        """Raise :class:`UnbalancedComponentError` unless equations match unknowns."""
+        if self.partial or self._balance_checked:
+            return
+        from ..solver.balance import check_component_balance  # late: solver pass
+        check_component_balance(self)
+        self._balance_checked = True
+
+    def __repr__(self):
+        return f"<{type(self).__name__} {self.label}>"
+
+
+def resolve_port(item):
+    """A Port/SignalPort, or the symbol of a signal port's variable."""
+    if isinstance(item, (Port, SignalPort)):
+        return item
+    decl = lookup(item) if isinstance(item, ca.SX) else None
+    if decl is not None and getattr(decl, "port", None) is not None \
+            and isinstance(decl.port, SignalPort):
+        return decl.port
+    raise ConnectionError_(f"connect() takes ports, got {item!r}",
+                           hint="pass ports (pipe.port_a) or signal symbols (source.y)")
+
+
+def check_compatible(a, b):
+    """Raise naming both ports when ``a`` and ``b`` cannot be joined."""
+    if isinstance(a, SignalPort) != isinstance(b, SignalPort):
+        sig, phys = (a, b) if isinstance(a, SignalPort) else (b, a)
+        raise ConnectionError_(
+            f"cannot connect signal port {sig.path} to {phys.domain.name} port {phys.path}",
+            hint="use a sensor or source component between causal signals and physical ports")
+    if isinstance(a, Port) and a.domain is not b.domain:
+        raise ConnectionError_(
+            f"cannot connect {a.domain.name} port {a.path} to {b.domain.name} port {b.path}",
+            hint="ports of one connection must share a domain")
+
+
+def connect(*ports):
+    """Join ports of one domain: potentials become equal, flows sum to zero.
+
+    The connection is recorded in the nearest component that contains all
+    the ports' owners. Connecting ports of different domains, or two signal
+    outputs, raises :class:`ConnectionError_` naming both ports.
+    """
+    resolved = [resolve_port(p) for p in ports]
+    scope = common_ancestor([p.owner for p in resolved])
+    if scope is None:
+        raise ConnectionError_(
+            "connect(): the ports " + ", ".join(p.path for p in resolved)
+            + " belong to components with no common parent",
+            hint="assign the components as attributes of one system before connecting them")
+    scope.connect(*resolved)
+
+
+def common_ancestor(components):
+    """Deepest component containing all of ``components``.
+
+    Ports of a single component joined together are recorded in its parent.
+    """
+    chains = []
+    for c in components:
+        chain = []
+        while c is not None:
+            chain.append(c)
+            c = c.parent
+        chains.append(chain[::-1])
+    scope = None
+    for level in zip(*chains):
+        if all(x is level[0] for x in level):
+            scope = level[0]
+        else:
+            break
+    if scope is not None and all(c is scope for c in components) and scope.parent is not None:
+        return scope.parent
+    return scope

@@ -1,0 +1,198 @@
+"""Declarations: parameters, variables, discrete variables, and ``der()``.
+
+A declaration owns one CasADi ``SX`` symbol. Components write their equations
+with those symbols directly; the metadata (unit, start, range...) is found
+again from the symbol through a registry, so ``der(self.T)`` and
+``connect(src.y, block.u)`` work on plain symbols.
+"""
+
+import math
+
+import casadi as ca
+
+from ..errors import ModelDefinitionError, ParameterRangeError
+
+#: the independent variable, time in s
+time = ca.SX.sym("time")
+
+_by_hash = {}  # element hash of a symbol -> its declaration
+
+
+def lookup(symbol):
+    """Return the declaration that owns ``symbol`` (or None)."""
+    if not isinstance(symbol, ca.SX) or not symbol.is_symbolic() or symbol.numel() != 1:
+        return None
+    return _by_hash.get(symbol.element_hash())
+
+
+class Declaration:
+    """Common part of parameters and variables: a name, a symbol, an owner."""
+
+    kind = "declaration"
+
+    def __init__(self, name, owner, unit="1", description=""):
+        if not name.replace("_", "a").replace(".", "a").isalnum():
+            raise ModelDefinitionError(
+                f"{owner_name(owner)}: '{name}' is not a valid name",
+                hint="use letters, digits and underscores")
+        self.name = name
+        self.owner = owner
+        self.unit = unit
+        self.description = description
+        self.sym = ca.SX.sym(f"{owner_name(owner)}.{name}" if owner else name)
+        self.path = None  # set by flatten
+        _by_hash[self.sym.element_hash()] = self
+
+    def __repr__(self):
+        return f"<{self.kind} {self.path or self.name} [{self.unit}]>"
+
+
+def owner_name(owner):
+    return getattr(owner, "name", "?") if owner is not None else "?"
+
+
+class Parameter(Declaration):
+    """A constant of the model, changeable between runs without a rebuild.
+
+    Parameters
+    ----------
+    value : float
+        Nominal value, in ``unit``.
+    min, max : float, optional
+        Valid range; a value outside raises :class:`ParameterRangeError`
+        naming the component.
+    """
+
+    kind = "parameter"
+
+    def __init__(self, name, owner, value, unit="1", min=-math.inf, max=math.inf,
+                 description=""):
+        super().__init__(name, owner, unit, description)
+        self.min = min
+        self.max = max
+        self.value = self.check(value)
+
+    def check(self, value):
+        """Return ``value`` as float, or raise naming the parameter and range."""
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ParameterRangeError(
+                f"{owner_name(self.owner)}: {self.name} must be a number, got {value!r}",
+                hint=f"give {self.name} in {self.unit}") from None
+        if not (self.min <= value <= self.max) or math.isnan(value):
+            raise ParameterRangeError(
+                f"{owner_name(self.owner)}: {self.name} must be in "
+                f"[{self.min}, {self.max}] {self.unit}, got {value}",
+                hint=f"pass a value of {self.name} within its valid range")
+        return value
+
+
+class Variable(Declaration):
+    """An unknown of the model: a state if ``der()`` of it appears, else algebraic.
+
+    Parameters
+    ----------
+    start : float
+        Initial value (fixed for states unless ``fixed=False``) or guess
+        (for algebraics), in ``unit``.
+    nominal : float
+        Typical magnitude, used to scale tolerances and Newton steps.
+    fixed : bool or None
+        Whether ``start`` is an initial condition. None: fixed for states,
+        a guess for algebraics.
+    """
+
+    kind = "variable"
+
+    def __init__(self, name, owner, start=0.0, unit="1", nominal=1.0, fixed=None,
+                 description="", min=-math.inf, max=math.inf):
+        super().__init__(name, owner, unit, description)
+        self.start = float(start)
+        self.nominal = float(nominal) if nominal else 1.0
+        self.fixed = fixed
+        self.min = min
+        self.max = max
+        self.port = None  # the port this variable belongs to, if any
+        self.is_flow = False
+        self.is_stream = False
+        self.der_sym = None  # created on first der()
+
+
+class Discrete(Declaration):
+    """A piecewise-constant variable changed only at events (valve open, mode)."""
+
+    kind = "discrete"
+
+    def __init__(self, name, owner, start=0.0, unit="1", description=""):
+        super().__init__(name, owner, unit, description)
+        self.start = float(start)
+
+
+class InStream(Declaration):
+    """Placeholder for ``inStream(port.h_outflow)``, replaced when flattening."""
+
+    kind = "instream"
+
+    def __init__(self, variable):
+        super().__init__("inStream_" + variable.name, variable.owner, variable.unit)
+        self.of = variable
+
+
+def der(expr):
+    """Time derivative of ``expr``.
+
+    ``expr`` may be a variable symbol or any expression of variables,
+    parameters and ``time``: the chain rule is applied symbolically, so
+    ``der(m * h)`` is ``m der(h) + h der(m)``. A derivative of a variable is
+    its own symbol, ``der(path)``.
+    """
+    expr = ca.SX(expr)
+    if expr.numel() != 1:
+        return ca.vertcat(*[der(expr[i]) for i in range(expr.numel())])
+    decl = lookup(expr)
+    if isinstance(decl, (Variable, DerivativeOf)):
+        return derivative_symbol(decl)
+    if isinstance(decl, (Parameter, Discrete)):
+        return ca.SX(0)
+    if expr.is_symbolic() and ca.is_equal(expr, time):
+        return ca.SX(1)
+    total = ca.SX(0)
+    for s in ca.symvar(expr):
+        d = lookup(s)
+        if d is None and ca.is_equal(s, time):
+            total += ca.jacobian(expr, s)
+        elif isinstance(d, (Variable, DerivativeOf)):
+            total += ca.jacobian(expr, s) * der(s)
+        elif d is None or isinstance(d, InStream):
+            raise ModelDefinitionError(
+                f"der() of an expression with an unknown symbol {s}",
+                hint="build equations only from declared variables, parameters and time")
+    return total
+
+
+class DerivativeOf(Declaration):
+    """The symbol standing for der(variable) (or a higher derivative)."""
+
+    kind = "derivative"
+
+    def __init__(self, of):
+        base = of.of if isinstance(of, DerivativeOf) else of
+        order = of.order + 1 if isinstance(of, DerivativeOf) else 1
+        name = f"der({base.name})" if order == 1 else f"der{order}({base.name})"
+        Declaration.__init__(self, "d" * order + "_" + base.name, base.owner, base.unit)
+        self.display = name
+        self.of = base
+        self.order = order
+        self.prev = of
+        self.der_sym = None
+        self.start = 0.0
+        self.nominal = getattr(base, "nominal", 1.0)
+
+
+def derivative_symbol(decl):
+    """Symbol of der(decl), created once per declaration."""
+    if decl.der_sym is None:
+        d = DerivativeOf(decl)
+        decl.der_sym = d.sym
+    return decl.der_sym

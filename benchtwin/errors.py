@@ -1,0 +1,103 @@
+"""Errors raised by benchtwin.
+
+Every error carries a short code (``BT1xx`` modelling, ``BT2xx`` structure,
+``BT3xx`` numerics, ``BT4xx`` input files) and a message that names the
+component, port, variable or file line involved and says how to fix it.
+Each class also subclasses the matching builtin, so ``except ValueError``
+keeps working.
+"""
+
+
+class BenchtwinError(Exception):
+    """Base class of every benchtwin error."""
+
+    code = "BT000"
+
+    def __init__(self, message, *, hint=None, **details):
+        self.details = details
+        self.hint = hint
+        text = f"[{self.code}] {message}"
+        if hint:
+            text += f"\n  fix: {hint}"
+        super().__init__(text)
+
+
+class ModelDefinitionError(BenchtwinError, ValueError):
+    """A component, parameter or variable is declared wrongly."""
+
+    code = "BT101"
+
+
+class ParameterRangeError(ModelDefinitionError):
+    """A parameter value lies outside its declared valid range."""
+
+    code = "BT102"
+
+
+class ConnectionError_(BenchtwinError, TypeError):
+    """Ports that cannot be joined (different domains, two outputs...)."""
+
+    code = "BT103"
+
+
+class UnbalancedComponentError(ModelDefinitionError):
+    """A non-partial component has more or fewer equations than unknowns."""
+
+    code = "BT104"
+
+
+class StructuralError(BenchtwinError, ValueError):
+    """The flat system is structurally singular (over- or under-determined)."""
+
+    code = "BT201"
+
+    def __init__(self, message, *, report=None, **kw):
+        self.report = report
+        super().__init__(message, **kw)
+
+
+class NetworkReferenceError(StructuralError):
+    """A potential network (e.g. hydraulic) has no reference (e.g. pressure)."""
+
+    code = "BT202"
+
+
+class IndexReductionError(StructuralError):
+    """Index reduction failed to produce an index-1 system."""
+
+    code = "BT203"
+
+
+class InitializationError(BenchtwinError, RuntimeError):
+    """No consistent initial point was found."""
+
+    code = "BT301"
+
+
+class SimulationError(BenchtwinError, RuntimeError):
+    """The integrator failed."""
+
+    code = "BT302"
+
+
+class InputError(BenchtwinError, ValueError):
+    """Inputs or parameters given to a simulation are wrong."""
+
+    code = "BT303"
+
+
+class DataFileError(BenchtwinError, ValueError):
+    """A data or network file cannot be read (names file and line)."""
+
+    code = "BT401"
+
+    def __init__(self, message, *, path=None, line=None, **kw):
+        self.path = path
+        self.line = line
+        where = ""
+        if path is not None:
+            where = f"{path}"
+            if line is not None:
+                where += f":{line}"
+            where += ": "
+        super().__init__(where + message, **kw)

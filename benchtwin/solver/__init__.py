@@ -1,0 +1,48 @@
+"""From a component tree to results: flatten, structure, compile, simulate.
+
+The pipeline, one pass a step, each taking one object and returning a new one::
+
+    flat = flatten(system)          # FlatModel: variables, residuals with origin
+    sdae = structure(flat)          # StructuredDAE: aliases gone, index 1, BLT
+    csys = CompiledSystem(sdae)     # CasADi Functions and integrators
+    res = Simulator(csys).simulate(t_end, inputs=..., params=...)
+"""
+
+from .compile import CompiledSystem
+from .flatten import FlatModel, flatten
+from .results import Result
+from .simulate import Simulator
+from .steady import steady_state as _steady
+from .structure import StructuredDAE, structure
+
+__all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "FlatModel",
+           "StructuredDAE", "build", "simulate", "steady_state"]
+
+
+def build(system):
+    """Flatten, analyse and compile ``system``; cached on the system object."""
+    cached = system.__dict__.get("_compiled")
+    if cached is None:
+        for child in system.children.values():
+            child.check_balance()
+        cached = CompiledSystem(structure(flatten(system)))
+        system.__dict__["_compiled"] = cached
+    return cached
+
+
+def simulate(system, t_end, **kw):
+    """Simulate ``system`` (a Component or a CompiledSystem); see :meth:`Simulator.simulate`."""
+    csys = system if isinstance(system, CompiledSystem) else build(system)
+    return Simulator(csys).simulate(t_end, **kw)
+
+
+def steady_state(system, inputs=None, params=None, t=0.0):
+    """Steady state of ``system`` with constant ``inputs`` ({path: value})."""
+    import numpy as np
+    csys = system if isinstance(system, CompiledSystem) else build(system)
+    sim = Simulator(csys)
+    p = sim.parameter_vector(params)
+    inputs = inputs or {}
+    u = np.array([float(inputs.get(path, d)) for path, d in
+                  zip(csys.sdae.u_paths, csys.sdae.u_start)])
+    return _steady(csys, p, u, t)

@@ -1,0 +1,110 @@
+"""Alias elimination: equations ``a = b`` or ``a = -b`` removed by union-find.
+
+Each alias set keeps one canonical member (a state if the set has one, else
+the variable with the shortest path); every other member is recorded as
+``member = sign * canonical`` so results still report it.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+
+@dataclass
+class Alias:
+    """``path = sign * canonical`` (``canonical`` a symbol kept in the system)."""
+
+    decl: object
+    canonical: ca.SX
+    sign: float
+
+
+def find_aliases(equations, unknown_hashes, state_hashes, decl_of, der_of):
+    """Find alias equations among ``equations``.
+
+    Parameters
+    ----------
+    equations : list of FlatEquation
+    unknown_hashes : set of int
+        Element hashes of the unknown variables (not parameters/inputs).
+    state_hashes : set of int
+        Unknowns whose derivative appears.
+    decl_of : callable hash -> declaration
+    der_of : dict hash -> derivative symbol
+
+    Returns
+    -------
+    keep : list of FlatEquation
+        The equations that are not aliases.
+    aliases : dict hash -> (canonical symbol, sign)
+        Every eliminated variable.
+    """
+    parent, sign = {}, {}  # non-roots only: h = sign[h] * parent[h]
+
+    def find(h):
+        """Root of h and the sign with h = sign * root (path-compressing)."""
+        path = []
+        while h in parent:
+            path.append(h)
+            h = parent[h]
+        acc = 1.0
+        for node in reversed(path):
+            acc = sign[node] * acc
+            parent[node], sign[node] = h, acc
+        return h, (sign[path[0]] if path else 1.0)
+
+    sym_of = {}
+    keep = []
+    for e in equations:
+        pair = _alias_pair(e.residual, unknown_hashes)
+        if pair is None:
+            keep.append(e)
+            continue
+        (a, ha), (b, hb), rel = pair  # a = rel * b
+        sym_of[ha], sym_of[hb] = a, b
+        ra, sa = find(ha)
+        rb, sb = find(hb)
+        if ra == rb:
+            keep.append(e)  # a loop of aliases: keep it, the structure check judges it
+            continue
+        # a = sa*ra, b = sb*rb, a = rel*b  => ra = (rel*sb/sa) rb
+        s = rel * sb / sa
+        # keep a state as root; else the shorter path
+        if _rank(rb, state_hashes, decl_of) <= _rank(ra, state_hashes, decl_of):
+            parent[ra], sign[ra] = rb, s
+        else:
+            parent[rb], sign[rb] = ra, 1.0 / s
+    aliases = {}
+    for h in list(parent):
+        root, s = find(h)
+        aliases[h] = (sym_of[root], s)
+    return keep, aliases
+
+
+def _rank(h, state_hashes, decl_of):
+    d = decl_of(h)
+    is_port_flow = getattr(d, "is_flow", False)
+    return (0 if h in state_hashes else 1, 1 if is_port_flow else 0,
+            (d.path or "").count("."), len(d.path or ""))
+
+
+def _alias_pair(res, unknown_hashes):
+    """(a, b, rel) if ``res`` is ``a - b`` or ``a + b`` (in either scaling)."""
+    if ca.n_nodes(res) > 4:
+        return None
+    syms = ca.symvar(res)
+    if len(syms) != 2:
+        return None
+    ha, hb = syms[0].element_hash(), syms[1].element_hash()
+    if ha not in unknown_hashes or hb not in unknown_hashes:
+        return None
+    g = ca.jacobian(res, ca.vertcat(*syms))
+    if not g.is_constant():
+        return None
+    ca_, cb = float(ca.evalf(g[0])), float(ca.evalf(g[1]))
+    if abs(abs(ca_) - abs(cb)) > 1e-14 * abs(ca_) or ca_ == 0:
+        return None
+    if float(ca.evalf(ca.substitute(res, ca.vertcat(*syms), ca.DM.zeros(2)))) != 0.0:
+        return None
+    # ca a + cb b = 0  => a = -(cb/ca) b
+    return (syms[0], ha), (syms[1], hb), -cb / ca_

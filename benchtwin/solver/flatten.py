@@ -1,0 +1,272 @@
+"""Flatten a component tree into one :class:`FlatModel` with provenance.
+
+Connection sets are formed by union-find over ports (a subsystem's exposed
+port *is* its inner port, so sets merge across levels). Each set yields
+
+* potentials equal: ``n - 1`` equations,
+* flows summing to zero: one equation (a lone port gets ``flow = 0``),
+* stream mixing: ``instream()`` placeholders replaced by the flow-weighted
+  mean of the other members' outflow values,
+* signal sets: every member equals the set's single output, or, where no
+  output drives the set, an external input of the system.
+"""
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+
+from ..components.component import as_equations
+from ..components.ports import Port, SignalPort
+from ..errors import ConnectionError_
+
+
+@dataclass
+class FlatEquation:
+    """One scalar residual ``0 = residual`` and where it came from."""
+
+    residual: ca.SX
+    origin: str          # component path or 'connection'
+    label: str = ""      # what the equation says ('energy balance', 'p equal' ...)
+    kind: str = "component"  # 'component', 'connection', 'default', 'derived'
+
+    def describe(self):
+        lab = f" ({self.label})" if self.label else ""
+        return f"{self.origin}{lab}: 0 = {self.residual}"
+
+
+@dataclass
+class FlatEvent:
+    """A zero-crossing event of the flat system (see ``components.Event``)."""
+
+    condition: ca.SX
+    direction: int
+    update: dict
+    reinit: dict
+    origin: str
+    label: str = ""
+
+
+@dataclass
+class ExternalInput:
+    """A top-level input signal supplied at simulation time."""
+
+    path: str
+    sym: ca.SX
+    unit: str
+    start: float
+    members: list = field(default_factory=list)
+
+
+@dataclass
+class ConnectionSet:
+    ports: list
+    open: bool = False  # contains an interface port of the flattened scope
+
+
+@dataclass
+class FlatModel:
+    """The system as one list of variables and one list of residuals."""
+
+    name: str
+    variables: list          # Variable declarations (unknowns), path set
+    parameters: list         # Parameter declarations
+    discretes: list          # Discrete declarations
+    inputs: list             # ExternalInput
+    equations: list          # FlatEquation
+    events: list             # FlatEvent
+    sets: list               # ConnectionSet
+    components: list         # every component, root first
+    root: object = None
+
+    def variable(self, path):
+        for v in self.variables:
+            if v.path == path:
+                return v
+        raise KeyError(path)
+
+
+def _assign_paths(comp):
+    prefix = comp.path
+    for table in (comp.parameters, comp.variables, comp.discretes):
+        for d in table.values():
+            d.path = f"{prefix}.{d.name}" if prefix else d.name
+    for port in comp.ports.values():
+        for v in port.variables:
+            v.path = f"{prefix}.{v.name}" if prefix else v.name
+
+
+def component_equations(comp):
+    """The component's own equations as :class:`Equation` objects, built once."""
+    cached = comp.__dict__.get("_equation_cache")
+    if cached is None:
+        cached = as_equations(comp.equations(), comp.label)
+        comp.__dict__["_equation_cache"] = cached
+    return cached
+
+
+def flatten(root, interface=None):
+    """Flatten ``root`` and everything below it.
+
+    Parameters
+    ----------
+    root : Component
+    interface : set of ports, optional
+        Ports left open (those of a subsystem being balance-checked): their
+        sets emit no flow sum and no input binding. None for a whole system.
+
+    Returns
+    -------
+    FlatModel
+    """
+    interface = interface or set()
+    comps = list(root.walk())
+    variables, parameters, discretes, equations, events = [], [], [], [], []
+    instream_syms, instream_decls = [], []
+    all_ports = []
+    for comp in comps:
+        _assign_paths(comp)
+        parameters.extend(comp.parameters.values())
+        discretes.extend(comp.discretes.values())
+        variables.extend(comp.variables.values())
+        for port in comp.ports.values():
+            variables.extend(port.variables)
+            all_ports.append(port)
+        origin = comp.label
+        for e in component_equations(comp):
+            equations.append(FlatEquation(e.residual, origin, e.label or "", "component"))
+        for ev in comp.events():
+            events.append(FlatEvent(ca.SX(ev.condition), ev.direction, dict(ev.update),
+                                    dict(ev.reinit), origin, ev.label or ""))
+        for ins in comp._instreams.values():
+            instream_decls.append(ins)
+            instream_syms.append(ins.sym)
+
+    sets = _connection_sets(comps, all_ports, interface)
+    inputs = []
+    stream_of = {}
+    for cs in sets:
+        first = cs.ports[0]
+        if isinstance(first, SignalPort):
+            inputs.extend(_signal_equations(cs, equations, interface))
+            continue
+        _physical_equations(cs, equations)
+        for port in cs.ports:
+            for k, sv in enumerate(port.stream_vars):
+                stream_of[sv.sym.element_hash()] = (cs, port, k)
+
+    if instream_syms:
+        repl = []
+        for ins in instream_decls:
+            cs, port, k = stream_of[ins.of.sym.element_hash()]
+            repl.append(_mixing(cs, port, k))
+        old = ca.vertcat(*instream_syms)
+        new = ca.vertcat(*repl)
+        res = ca.substitute([e.residual for e in equations], [old], [new]) if equations else []
+        for e, r in zip(equations, res):
+            e.residual = r
+        for ev in events:
+            ev.condition = ca.substitute(ev.condition, old, new)
+            ev.update = {k: ca.substitute(v, old, new) for k, v in ev.update.items()}
+            ev.reinit = {k: ca.substitute(v, old, new) for k, v in ev.reinit.items()}
+
+    return FlatModel(root.name, variables, parameters, discretes, inputs, equations,
+                     events, sets, comps, root)
+
+
+def _connection_sets(comps, all_ports, interface):
+    index = {id(p): i for i, p in enumerate(all_ports)}
+    parent = list(range(len(all_ports)))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for comp in comps:
+        for group in comp.connections:
+            for p in group:
+                if id(p) not in index:
+                    raise ConnectionError_(
+                        f"{comp.label}: connect() names port {p.path}, which is not part of this system",
+                        hint="add the port's component to the system before connecting it")
+            a = find(index[id(group[0])])
+            for p in group[1:]:
+                b = find(index[id(p)])
+                if a != b:
+                    parent[b] = a
+    groups = {}
+    for i, p in enumerate(all_ports):
+        groups.setdefault(find(i), []).append(p)
+    sets = []
+    for members in groups.values():
+        outs = [p for p in members if isinstance(p, SignalPort) and p.direction == "output"]
+        if len(outs) > 1:
+            raise ConnectionError_(
+                f"signal outputs {outs[0].path} and {outs[1].path} are joined in one connection set",
+                hint="an input may be driven by one output only")
+        sets.append(ConnectionSet(members, any(p in interface for p in members)))
+    return sets
+
+
+def _set_name(cs):
+    return "connect(" + ", ".join(p.path for p in cs.ports) + ")"
+
+
+def _physical_equations(cs, equations):
+    ports = cs.ports
+    name = _set_name(cs)
+    pot0 = ports[0].potential_var
+    for p in ports[1:]:
+        equations.append(FlatEquation(p.potential_var.sym - pot0.sym, name,
+                                      f"{pot0.name.split('.')[-1]} equal", "connection"))
+    if cs.open:
+        return
+    total = ca.SX(0)
+    for p in ports:
+        total += p.flow_var.sym
+    kind = "connection" if len(ports) > 1 else "default"
+    label = "flows sum to zero" if len(ports) > 1 else "unconnected port: no flow"
+    equations.append(FlatEquation(total, name if len(ports) > 1 else ports[0].path, label, kind))
+
+
+def _signal_equations(cs, equations, interface):
+    name = _set_name(cs)
+    outs = [p for p in cs.ports if p.direction == "output"]
+    if outs:
+        src = outs[0]
+        for p in cs.ports:
+            if p is not src:
+                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection"))
+        return []
+    opened = [p for p in cs.ports if p in interface]
+    if opened:
+        src = opened[0]
+        for p in cs.ports:
+            if p is not src:
+                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection"))
+        return []
+    # an input nobody drives: an external input of the system
+    best = min(cs.ports, key=lambda p: (p.path.count("."), p.path))
+    v = best.var
+    u = ExternalInput(best.path, ca.SX.sym("u:" + best.path), v.unit, v.start, cs.ports)
+    for p in cs.ports:
+        equations.append(FlatEquation(p.var.sym - u.sym, best.path, "external input", "connection"))
+    return [u]
+
+
+def _mixing(cs, port, k):
+    """Stream value arriving at ``port``: Modelica's inStream for set ``cs``."""
+    others = [p for p in cs.ports if p is not port]
+    if not others:
+        return port.stream_vars[k].sym
+    if len(others) == 1:
+        return others[0].stream_vars[k].sym
+    eps = 1e-6 * port.flow_var.nominal
+    num, den = ca.SX(0), ca.SX(0)
+    for p in others:
+        m = p.flow_var.sym
+        w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
+        num += w * p.stream_vars[k].sym
+        den += w
+    return num / den

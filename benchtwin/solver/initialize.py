@@ -1,0 +1,63 @@
+"""Consistent initial values: states fixed at their starts, algebraics solved."""
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..components.variables import time
+from ..errors import InitializationError
+from .nonlinear import NonlinearSolver
+
+
+@dataclass
+class InitReport:
+    """What was fixed and what was solved at the initial time."""
+
+    t0: float
+    fixed: dict = field(default_factory=dict)   # state path -> value
+    solved: dict = field(default_factory=dict)  # algebraic path -> value
+    inputs: dict = field(default_factory=dict)
+    residual: float = 0.0
+    method: str = "none"
+
+    def __str__(self):
+        lines = [f"initialization at t = {self.t0} s ({self.method}, max residual {self.residual:.2e})",
+                 f"  fixed ({len(self.fixed)} states from start values):"]
+        lines += [f"    {k} = {v:.6g}" for k, v in self.fixed.items()]
+        lines.append(f"  solved ({len(self.solved)} algebraic unknowns):")
+        lines += [f"    {k} = {v:.6g}" for k, v in self.solved.items()]
+        return "\n".join(lines)
+
+
+def algebraic_solver(csys):
+    """Solver of ``alg(x, z, p, u, t) = 0`` for ``z``, cached on ``csys``."""
+    if getattr(csys, "_alg_solver", None) is None:
+        s = csys.sdae
+        q = ca.vertcat(csys.x, csys.p, csys.u, time)
+        _, alg = csys.dae(csys.x, csys.z, csys.p, csys.u, time)
+        csys._alg_solver = NonlinearSolver(csys.z, q, alg, s.z_nominal)
+    return csys._alg_solver
+
+
+def consistent_initial(csys, x0, z_guess, p, u0, t0, tol=1e-8):
+    """Solve the algebraic unknowns at ``t0``; return ``(z0, InitReport)``."""
+    s = csys.sdae
+    report = InitReport(t0, dict(zip(s.x_paths, map(float, x0))),
+                        inputs=dict(zip(s.u_paths, map(float, u0))))
+    if csys.nz == 0:
+        return np.zeros(0), report
+    solver = algebraic_solver(csys)
+    q = np.concatenate([x0, p, u0, [t0]])
+    z0, res, method = solver.solve(z_guess, q)
+    report.solved = dict(zip(s.z_paths, map(float, z0)))
+    report.residual, report.method = res, method
+    if not res < tol * max(1.0, 1.0):
+        worst = int(np.argmax(np.abs(np.array(csys.dae(x0, z0, p, u0, t0)[1]).ravel())))
+        origin = s.alg_origins[worst].describe() if s.alg_origins else "?"
+        raise InitializationError(
+            f"no consistent initial point: the algebraic equations keep a residual of "
+            f"{res:.3g} (worst: {origin})",
+            hint="give better start values (start=...) to the algebraic variables of that "
+                 "component, or check its parameters", report=report)
+    return z0, report

@@ -1,0 +1,108 @@
+"""Input signals for a simulation: constants, tables and Python callables.
+
+A table holds zero-order (``kind='zoh'``: each value holds until the next
+time) or linear values; its times where a value changes are breakpoints, at
+which the integration stops and restarts. A callable ``f(t)`` is sampled on
+the output grid (and at any ``breakpoints`` it lists) and interpolated
+linearly between samples.
+"""
+
+import numpy as np
+
+from ..errors import InputError
+
+
+class Table:
+    """A tabulated input.
+
+    Parameters
+    ----------
+    times : array of float, s, strictly increasing
+    values : array of float, in the input's unit
+    kind : 'zoh' or 'linear'
+    """
+
+    def __init__(self, times, values, kind="zoh"):
+        t = np.asarray(times, dtype=float)
+        v = np.asarray(values, dtype=float)
+        if t.ndim != 1 or t.shape != v.shape or len(t) == 0:
+            raise InputError("Table needs 1-D times and values of the same length",
+                             hint="pass Table(times, values)")
+        if np.any(np.diff(t) <= 0):
+            k = int(np.argmax(np.diff(t) <= 0))
+            raise InputError(f"Table times must increase strictly; row {k + 1} has "
+                             f"{t[k + 1]} after {t[k]}", hint="sort the table by time")
+        if kind not in ("zoh", "linear"):
+            raise InputError(f"Table kind must be 'zoh' or 'linear', got {kind!r}")
+        if not np.all(np.isfinite(v)):
+            k = int(np.argmax(~np.isfinite(v)))
+            raise InputError(f"Table value at row {k} (t = {t[k]}) is not finite")
+        self.t, self.v, self.kind = t, v, kind
+
+    def __call__(self, t):
+        if self.kind == "linear":
+            return float(np.interp(t, self.t, self.v))
+        k = np.searchsorted(self.t, t, side="right") - 1
+        return float(self.v[max(k, 0)])
+
+    def left(self, t):
+        """Value just before ``t`` (the end of a span)."""
+        if self.kind == "linear":
+            return self(t)
+        k = np.searchsorted(self.t, t, side="left") - 1
+        return float(self.v[max(k, 0)])
+
+    def breakpoints(self):
+        if self.kind == "zoh":
+            change = np.nonzero(np.diff(self.v) != 0)[0] + 1
+            return self.t[change]
+        return self.t
+
+
+class Signal:
+    """Uniform view of one input: value at a time, value before it, breakpoints."""
+
+    def __init__(self, path, spec, grid):
+        self.path = path
+        self.linear = False
+        if isinstance(spec, Table):
+            self.table = spec
+            self.linear = spec.kind == "linear"
+        elif callable(spec):
+            extra = np.asarray(getattr(spec, "breakpoints", []), dtype=float)
+            ts = np.union1d(grid, extra)
+            try:
+                vals = np.array([float(spec(t)) for t in ts])
+            except Exception as exc:  # user callable failed: say which input
+                raise InputError(f"input '{path}': the callable failed at t: {exc}") from exc
+            self.table = Table(ts, vals, "linear")
+            self.linear = True
+        else:
+            try:
+                value = float(spec)
+            except (TypeError, ValueError):
+                raise InputError(f"input '{path}' must be a number, a Table or a callable, "
+                                 f"got {type(spec).__name__}") from None
+            self.table = Table([grid[0]], [value], "zoh")
+
+    def at(self, t):
+        return self.table(t)
+
+    def before(self, t):
+        return self.table.left(t)
+
+    def breakpoints(self):
+        return self.table.breakpoints()
+
+
+def make_signals(paths, specs, defaults, grid):
+    """Signals for every input path; unknown names or missing inputs raise."""
+    specs = dict(specs or {})
+    unknown = sorted(set(specs) - set(paths))
+    if unknown:
+        raise InputError(f"no input named {unknown[0]!r}; the system's inputs are "
+                         f"{', '.join(paths) or 'none'}", hint="use one of those names")
+    out = []
+    for path, default in zip(paths, defaults):
+        out.append(Signal(path, specs.get(path, default), grid))
+    return out

@@ -1,0 +1,72 @@
+"""Domain checks before the matching: potential networks need a reference.
+
+A hydraulic network fixes pressure differences only; without a port that
+sets the pressure level (an expansion tank, a boundary) the system is
+singular, and the matching would blame some arbitrary equation. Checked
+here in domain terms: each connected network of a domain with
+``needs_reference`` must contain a reference port.
+"""
+
+import networkx as nx
+
+from ..components.ports import Port
+from ..errors import NetworkReferenceError
+
+
+def check_references(flat):
+    """Raise :class:`NetworkReferenceError` for a network with no reference."""
+    g = nx.Graph()
+    set_of = {}
+    for k, cs in enumerate(flat.sets):
+        port = cs.ports[0]
+        if isinstance(port, Port) and port.domain.needs_reference:
+            g.add_node(k)
+            for p in cs.ports:
+                set_of[id(p)] = k
+    if g.number_of_nodes() == 0:
+        return
+    for comp in flat.components:
+        circuits = getattr(comp, "circuits", None)
+        groups = circuits if circuits else [list(comp.ports)]
+        for group in groups:
+            ks = [set_of[id(comp.ports[n])] for n in group
+                  if n in comp.ports and id(comp.ports[n]) in set_of]
+            for a, b in zip(ks, ks[1:]):
+                g.add_edge(a, b)
+    networks = [sorted(c) for c in nx.connected_components(g)]
+    if len(networks) > 0 and any(_has_reference(flat, n) for n in networks):
+        for n in networks:
+            if not _has_reference(flat, n):
+                ports = _ports(flat, n)
+                raise NetworkReferenceError(
+                    f"floating {ports[0].domain.name} sub-network: "
+                    f"{_describe(ports)} is not connected to any pressure reference "
+                    f"(the rest of the system has one at {_reference_paths(flat, networks)})",
+                    hint=f"connect it to the main circuit, or {ports[0].domain.reference_hint}",
+                    ports=[p.path for p in ports])
+        return
+    n = networks[0]
+    ports = _ports(flat, n)
+    raise NetworkReferenceError(
+        f"the {ports[0].domain.name} network {_describe(ports)} has no pressure reference, "
+        "so its pressure level is undetermined",
+        hint=ports[0].domain.reference_hint, ports=[p.path for p in ports])
+
+
+def _has_reference(flat, network):
+    return any(p.reference for k in network for p in flat.sets[k].ports)
+
+
+def _ports(flat, network):
+    return [p for k in network for p in flat.sets[k].ports]
+
+
+def _reference_paths(flat, networks):
+    return ", ".join(p.path for n in networks for k in n for p in flat.sets[k].ports
+                     if p.reference)
+
+
+def _describe(ports):
+    comps = sorted({p.owner.label for p in ports})
+    shown = ", ".join(comps[:8]) + (f" and {len(comps) - 8} more" if len(comps) > 8 else "")
+    return f"of components {{{shown}}}"

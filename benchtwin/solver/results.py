@@ -1,0 +1,57 @@
+"""Simulation results: named access, a pandas table, plots."""
+
+import numpy as np
+
+
+class Result:
+    """Trajectories of every variable of a simulated system.
+
+    ``res["pump.port_a.m_flow"]`` is an array over ``res.t`` (s); ``res.paths``
+    lists the names; ``res.units[path]`` gives each unit.
+    """
+
+    def __init__(self, t, values, paths, units, parameters, init_report, events, stats=None):
+        self.t = np.asarray(t)
+        self._values = np.asarray(values)  # shape (len(paths), len(t))
+        self.paths = list(paths)
+        self._index = {p: k for k, p in enumerate(self.paths)}
+        self.units = units
+        self.parameters = parameters
+        self.init = init_report
+        self.events = events
+        self.stats = stats or {}
+
+    def __getitem__(self, path):
+        if path in ("time", "t"):
+            return self.t
+        try:
+            return self._values[self._index[path]]
+        except KeyError:
+            close = [p for p in self.paths if path.split(".")[-1] in p][:6]
+            raise KeyError(f"no variable {path!r} in the result; similar: {close}") from None
+
+    def __contains__(self, path):
+        return path in self._index
+
+    def final(self, path):
+        """Value of ``path`` at the last time point."""
+        return float(self[path][-1])
+
+    def to_dataframe(self, paths=None):
+        """pandas DataFrame indexed by ``time_s``, one column per variable path."""
+        import pandas as pd
+        paths = paths or self.paths
+        df = pd.DataFrame({p: self[p] for p in paths}, index=pd.Index(self.t, name="time_s"))
+        return df
+
+    def plot(self, *paths, ax=None, **kw):
+        """Plot the named variables against time; returns the matplotlib axes."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 4))
+        for p in paths:
+            ax.plot(self.t, self[p], label=f"{p} [{self.units.get(p, '')}]", **kw)
+        ax.set_xlabel("time [s]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        return ax

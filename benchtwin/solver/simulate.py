@@ -1,0 +1,254 @@
+"""Time integration: spans between input breakpoints, events located and applied.
+
+CasADi's own zero-crossing support is experimental (IDAS ignores
+crossings), so the event loop lives here: after each span the declared
+zero-crossing functions are evaluated on the output grid; at the first
+sign change the crossing is located by the Illinois method, integrating
+from the last grid point over shorter and shorter steps, the updates and
+re-initializations are applied, and integration restarts there.
+"""
+
+import time as _clock
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InputError, SimulationError
+from .initialize import consistent_initial
+from .inputs import make_signals
+from .results import Result
+
+
+class Simulator:
+    """Simulate a compiled system many times without rebuilding it.
+
+    Parameters
+    ----------
+    compiled : CompiledSystem
+    """
+
+    def __init__(self, compiled):
+        self.c = compiled
+        self.s = compiled.sdae
+
+    def parameter_vector(self, params=None):
+        """Default parameter values with ``params`` ({path: value}) applied, range-checked."""
+        p = self.s.p_values.copy()
+        if params:
+            index = {path: k for k, path in enumerate(self.s.p_paths)}
+            for path, val in params.items():
+                if path not in index:
+                    raise InputError(f"no parameter named {path!r}",
+                                     hint="see `benchtwin check` for the parameter list")
+                k = index[path]
+                if k < self.s.n_parameters:
+                    val = self.s.parameter_decls[k].check(val)
+                p[k] = float(val)
+        return p
+
+    def simulate(self, t_end, t0=0.0, dt=None, t=None, inputs=None, params=None, x0=None,
+                 rtol=1e-8, atol=1e-10, solver=None, max_step=None):
+        """Integrate from ``t0`` to ``t_end`` (s).
+
+        Parameters
+        ----------
+        t_end : float, s
+        dt : float, s, optional
+            Output interval (default: 500 intervals).
+        t : array, s, optional
+            Output times instead of ``dt``.
+        inputs : dict path -> number, Table or callable f(t)
+        params : dict path -> value
+        x0 : dict state path -> initial value (overrides start)
+        rtol, atol : tolerances of the integrator
+        solver : 'idas' or 'cvodes' (default: cvodes for an ODE, idas for a DAE)
+
+        Returns
+        -------
+        Result
+        """
+        wall = _clock.perf_counter()
+        grid = self._grid(t0, t_end, dt, t)
+        signals = make_signals(self.s.u_paths, inputs, self.s.u_start, grid)
+        p = self.parameter_vector(params)
+        x = self.s.x_start.copy()
+        if x0:
+            idx = {path: k for k, path in enumerate(self.s.x_paths)}
+            for path, val in x0.items():
+                if path not in idx:
+                    raise InputError(f"{path!r} is not a state; states: {', '.join(self.s.x_paths)}")
+                x[idx[path]] = float(val)
+        u_at = lambda tt: np.array([sg.at(tt) for sg in signals])  # noqa: E731
+        z, report = consistent_initial(self.c, x, self.s.z_start, p, u_at(grid[0]), grid[0])
+        bps = set()
+        for sg in signals:
+            bps.update(b for b in sg.breakpoints() if grid[0] < b < grid[-1])
+        edges = sorted(bps | {grid[-1]})
+        X = np.zeros((self.c.nx, len(grid)))
+        Z = np.zeros((self.c.nz, len(grid)))
+        P = np.zeros((self.c.np, len(grid)))
+        X[:, 0], Z[:, 0], P[:, 0] = x, z, p
+        events = []
+        k = 0  # index of the last grid point filled
+        ta = grid[0]
+        for tb in edges:
+            while True:
+                idx = [i for i in range(k + 1, len(grid)) if grid[i] <= tb + 1e-12 * max(1, abs(tb))]
+                pts = np.concatenate([[ta], grid[idx]])
+                if pts[-1] < tb:
+                    pts = np.append(pts, tb)
+                if len(pts) < 2 or pts[-1] - pts[0] <= 0:
+                    break
+                ua = np.array([sg.at(ta) for sg in signals])
+                ub = np.array([sg.before(tb) if not sg.linear else sg.at(tb) for sg in signals])
+                xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver, max_step)
+                hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub)
+                if hit is None:
+                    n_out = len(idx)
+                    X[:, k + 1:k + 1 + n_out] = xs[:, :n_out]
+                    Z[:, k + 1:k + 1 + n_out] = zs[:, :n_out]
+                    P[:, k + 1:k + 1 + n_out] = p[:, None]
+                    k += n_out
+                    x, z, ta = xs[:, -1], zs[:, -1], tb
+                    break
+                j, ev_index, te, xe, ze = hit  # crossing after pts[j]
+                n_out = sum(1 for i in idx if grid[i] < te)
+                X[:, k + 1:k + 1 + n_out] = xs[:, :n_out]
+                Z[:, k + 1:k + 1 + n_out] = zs[:, :n_out]
+                P[:, k + 1:k + 1 + n_out] = p[:, None]
+                k += n_out
+                x, p = self._apply_event(ev_index, xe, ze, p, te, signals)
+                z = ze
+                events.append((te, self.s.events[ev_index].origin, self.s.events[ev_index].label))
+                ta = te
+                if len(events) > 10000:
+                    raise SimulationError("more than 10000 events: the model chatters",
+                                          hint=f"check the event of {events[-1][1]}")
+        U = np.array([[sg.at(tt) for tt in grid] for sg in signals]).reshape(len(signals), len(grid))
+        Y = self._outputs(X, Z, P, U, grid)
+        stats = dict(self.s.stats, wall_s=_clock.perf_counter() - wall, events=len(events))
+        return Result(grid, Y, self.c.output_paths + self.s.u_paths + self.s.p_paths,
+                      dict(self.s.units), dict(zip(self.s.p_paths, p)), report, events, stats)
+
+    # -- pieces -------------------------------------------------------------
+    @staticmethod
+    def _grid(t0, t_end, dt, t):
+        if t is not None:
+            g = np.asarray(t, dtype=float)
+            if g.ndim != 1 or len(g) < 2 or np.any(np.diff(g) <= 0):
+                raise InputError("output times t must be increasing, with at least two points")
+            return g
+        if not t_end > t0:
+            raise InputError(f"t_end ({t_end}) must be after t0 ({t0})")
+        n = int(round((t_end - t0) / dt)) if dt else 500
+        return np.linspace(t0, t_end, max(n, 1) + 1)
+
+    def _integrate(self, pts, x, z, p, ua, ub, rtol, atol, solver, max_step):
+        t0, span = pts[0], pts[-1] - pts[0]
+        tau = (pts - t0) / span
+        ms = max_step / span if max_step else None
+        F = self.c.integrator(tau, rtol, atol, solver, ms)
+        args = {"x0": x, "p": np.concatenate([p, ua, ub, [t0, span]])}
+        if self.c.nz:
+            args["z0"] = z
+        try:
+            sol = F(**args)
+        except RuntimeError as exc:
+            msg = str(exc).strip().splitlines()
+            raise SimulationError(
+                f"the integrator failed between t = {pts[0]:.6g} s and {pts[-1]:.6g} s: "
+                f"{msg[-1] if msg else exc}",
+                hint="tighten or loosen rtol/atol, check parameters for unphysical values, "
+                     "or give max_step") from None
+        xs = np.array(sol["xf"]).reshape(self.c.nx, -1)
+        zs = np.array(sol["zf"]).reshape(self.c.nz, -1) if self.c.nz else np.zeros((0, xs.shape[1]))
+        if not np.all(np.isfinite(xs)):
+            raise SimulationError(f"the solution became NaN or infinite near t = {pts[0]:.6g} s",
+                                  hint="check parameters and start values")
+        return xs, zs
+
+    def _g(self, x, z, p, u, t):
+        return np.array(self.c.events(x, z, p, u, t)).ravel()
+
+    def _first_crossing(self, pts, x0, z0, xs, zs, p, ua, ub):
+        if not self.s.events:
+            return None
+        span = pts[-1] - pts[0]
+        u_of = lambda tt: ua + (tt - pts[0]) / span * (ub - ua)  # noqa: E731
+        g_prev = self._g(x0, z0, p, u_of(pts[0]), pts[0])
+        for j in range(1, len(pts)):
+            g = self._g(xs[:, j - 1], zs[:, j - 1], p, u_of(pts[j]), pts[j])
+            crossed = [i for i, ev in enumerate(self.s.events)
+                       if _crosses(g_prev[i], g[i], ev.direction)]
+            if crossed:
+                xa = x0 if j == 1 else xs[:, j - 2]
+                za = z0 if j == 1 else zs[:, j - 2]
+                return self._locate(pts[j - 1], pts[j], xa, za, g_prev, g, crossed, p, ua, ub,
+                                    pts[0], span) + ()
+            g_prev = g
+        return None
+
+    def _locate(self, ta, tb, xa, za, ga, gb, crossed, p, ua, ub, t_span0, span):
+        """Illinois iteration on the earliest crossing in (ta, tb]."""
+        def state_at(tt):
+            if tt <= ta:
+                return xa, za
+            pts = np.array([ta, tt])
+            uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
+            xs, zs = self._integrate(pts, xa, za, p, uu(ta), uu(tt), 1e-10, 1e-12, None, None)
+            return xs[:, -1], zs[:, -1]
+
+        uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
+        i = crossed[0]
+        lo, hi, glo, ghi = ta, tb, ga[i], gb[i]
+        side = 0
+        tol = 1e-10 * max(1.0, abs(tb))
+        for _ in range(100):
+            tm = hi - ghi * (hi - lo) / (ghi - glo) if ghi != glo else 0.5 * (lo + hi)
+            tm = min(max(tm, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
+            xm, zm = state_at(tm)
+            gm = self._g(xm, zm, p, uu(tm), tm)
+            earlier = [k for k in crossed if _crosses(ga[k], gm[k], self.s.events[k].direction)]
+            if earlier:
+                hi, ghi = tm, gm[earlier[0]]
+                i = earlier[0]
+                glo = ga[i]
+                if side == -1:
+                    glo *= 0.5
+                side = -1
+            else:
+                lo, glo = tm, gm[i]
+                ga = gm
+                xa, za, ta = xm, zm, tm
+                if side == 1:
+                    ghi *= 0.5
+                side = 1
+            if hi - lo < tol:
+                break
+        xe, ze = state_at(hi)
+        return 0, i, hi, xe, ze
+
+    def _apply_event(self, i, x, z, p, t, signals):
+        pk, xk, f = self.c.event_updates[i]
+        u = np.array([sg.at(t) for sg in signals])
+        newp, newx = f(x, z, p, u, t)
+        p = p.copy()
+        x = x.copy()
+        p[pk] = np.array(newp).ravel()
+        x[xk] = np.array(newx).ravel()
+        return x, p
+
+    def _outputs(self, X, Z, P, U, grid):
+        n = len(grid)
+        F = self.c.out.map(n)
+        Uin = U if U.size else np.zeros((0, n))
+        Y = np.array(F(X, Z, P, Uin, grid.reshape(1, -1)))
+        return np.vstack([Y.reshape(-1, n), Uin, P])
+
+
+def _crosses(a, b, direction):
+    if direction >= 0 and a < 0 <= b and not (a == 0):
+        return True
+    if direction <= 0 and a > 0 >= b and not (a == 0):
+        return True
+    return False

@@ -1,0 +1,315 @@
+"""From a :class:`FlatModel` to a :class:`StructuredDAE` (index 1, semi-explicit).
+
+The passes, in order:
+
+1. domain checks (a reference in every hydraulic network);
+2. alias elimination (``a = +-b``), aliases kept for results;
+3. structural well-posedness: a matching of equations to variables with
+   every derivative order counted as its variable; a failure names the
+   over- and under-determined sets (Dulmage-Mendelsohn);
+4. matching with states known; where it fails the system has index > 1 and
+   Pantelides' algorithm with dummy derivatives reduces it;
+5. BLT ordering; scalar blocks linear in their unknown with a
+   parameter-only coefficient are solved symbolically (``der(T)`` of a
+   volume, a flow from a balance), the rest stays as algebraic equations;
+6. the semi-explicit form ``x' = f(x, z, p, u, t)``, ``0 = g(x, z, p, u, t)``,
+   with every original variable expressed in ``x, z, p, u, t`` for results.
+"""
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..components.variables import DerivativeOf, derivative_symbol, lookup, time
+from ..errors import StructuralError
+from .alias import find_aliases
+from .blt import blt
+from .dulmage_mendelsohn import dulmage_mendelsohn
+from .flatten import FlatEquation
+from .incidence import incidence
+from .matching import maximum_matching
+from .network import check_references
+
+
+@dataclass
+class StructuredDAE:
+    """The index-1 DAE ready for compilation.
+
+    Attributes
+    ----------
+    x, z, p, u : list of SX
+        States, algebraic unknowns, parameters (then discretes), inputs.
+    ode : list of SX
+        ``der(x_i)`` expressed in ``x, z, p, u, t``.
+    alg : list of SX
+        Residuals ``0 = g``, one per ``z``.
+    outputs : dict path -> SX
+        Every variable of the flat model (and ``der(state)``), for results.
+    """
+
+    name: str
+    x: list
+    x_paths: list
+    x_start: np.ndarray
+    x_nominal: np.ndarray
+    z: list
+    z_paths: list
+    z_start: np.ndarray
+    z_nominal: np.ndarray
+    p: list
+    p_paths: list
+    p_values: np.ndarray
+    n_parameters: int
+    u: list
+    u_paths: list
+    u_start: np.ndarray
+    ode: list
+    alg: list
+    alg_origins: list
+    outputs: dict
+    events: list
+    units: dict
+    stats: dict = field(default_factory=dict)
+    blocks: list = field(default_factory=list)
+    equations: list = field(default_factory=list)
+    flat: object = None
+    parameter_decls: list = field(default_factory=list)
+
+
+def describe_symbol(sym, decl=None):
+    decl = decl or lookup(sym)
+    if decl is None:
+        return str(sym)
+    if isinstance(decl, DerivativeOf):
+        p = decl.of.path or decl.of.name
+        return f"der({p})" if decl.order == 1 else f"der{decl.order}({p})"
+    return decl.path or decl.name
+
+
+def structure(flat):
+    """Run the structural passes on ``flat``; return a :class:`StructuredDAE`."""
+    check_references(flat)
+    stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
+    decls = {v.sym.element_hash(): v for v in flat.variables}
+    param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
+
+    # derivative symbols used anywhere (der(x) and higher)
+    all_res = [e.residual for e in flat.equations]
+    der_decls = _derivatives_used(all_res, decls)
+    state_h = {d.of.sym.element_hash() for d in der_decls if d.order == 1}
+    unknown_h = set(decls) | {d.sym.element_hash() for d in der_decls}
+
+    # -- alias elimination
+    equations, aliases = find_aliases(flat.equations, set(decls), state_h,
+                                      lambda h: decls[h], {})
+    stats["aliases"] = len(aliases)
+    if aliases:
+        old, new = [], []
+        for h, (canon, sign) in aliases.items():
+            old.append(decls[h].sym)
+            new.append(sign * canon)
+            d = decls[h]
+            if d.der_sym is not None:
+                cd = lookup(canon)
+                old.append(d.der_sym)
+                new.append(sign * derivative_symbol(cd))
+        res = ca.substitute([e.residual for e in equations], [ca.vertcat(*old)],
+                            [ca.vertcat(*new)]) if equations else []
+        equations = [FlatEquation(r, e.origin, e.label, e.kind) for e, r in zip(equations, res)]
+        alias_sub = (ca.vertcat(*old), ca.vertcat(*new))
+    else:
+        alias_sub = None
+
+    remaining = [v for h, v in decls.items() if h not in aliases]
+    res = [e.residual for e in equations]
+    der_decls = _derivatives_used(res, decls)
+    _check_well_posed(equations, remaining, der_decls, flat)
+
+    # -- matching with states known: unknowns are der(states) and algebraics
+    state_h = {d.of.sym.element_hash() for d in der_decls}
+    states = [v for v in remaining if v.sym.element_hash() in state_h]
+    algebraic = [v for v in remaining if v.sym.element_hash() not in state_h]
+    unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
+    rows = incidence(res, unknowns)
+    matching = maximum_matching(rows, len(unknowns))
+    dummies = []
+    if len(matching) < len(res):
+        from .pantelides import reduce_index  # index > 1
+        red = reduce_index(equations, states, algebraic, flat)
+        equations, res = red.equations, [e.residual for e in red.equations]
+        states, unknowns, dummies = red.states, red.unknowns, red.dummies
+        stats["index_reduction"] = red.report
+        rows = incidence(res, unknowns)
+        matching = maximum_matching(rows, len(unknowns))
+        if len(matching) < len(res) or len(res) != len(unknowns):
+            raise StructuralError(
+                f"index reduction left {len(res)} equations for {len(unknowns)} unknowns "
+                f"with {len(matching)} matched",
+                hint="report this model; it is a benchtwin bug")
+
+    blocks = blt(rows, matching)
+    stats["blocks"] = len(blocks)
+    stats["largest_block"] = max((len(b.equations) for b in blocks), default=0)
+
+    # -- symbolic solution of scalar linear blocks
+    param_vec = ca.vertcat(*param_syms) if param_syms else ca.SX(0, 1)
+    solved_syms, solved_exprs = [], []
+    keep_eq, keep_var = [], []
+    for b in blocks:
+        if b.is_scalar:
+            i, j = b.equations[0], b.unknowns[0]
+            v = unknowns[j]
+            f = res[i]
+            a = ca.jacobian(f, v)
+            if not ca.depends_on(a, v) and _only_parameters(a, param_syms) and \
+                    not (a.is_constant() and float(ca.evalf(a)) == 0.0):
+                b0 = ca.substitute(f, v, ca.SX(0))
+                solved_syms.append(v)
+                solved_exprs.append(-b0 / a)
+                continue
+        keep_eq.extend(b.equations)
+        keep_var.extend(b.unknowns)
+    stats["solved_symbolically"] = len(solved_syms)
+
+    z = [unknowns[j] for j in keep_var]
+    alg = [res[i] for i in keep_eq]
+    alg_origins = [equations[i] for i in keep_eq]
+
+    x = [s.sym for s in states]
+    state_der = [derivative_symbol(s) for s in states]
+    # expressions of every original symbol in terms of x, z, p, u, t
+    targets = list(alg) + list(state_der)
+    if solved_syms:
+        solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
+    alg = targets[:len(alg)]
+    ode = targets[len(alg):]
+
+    subst_old = list(solved_syms)
+    subst_new = list(solved_exprs)
+
+    def express(exprs):
+        out = exprs
+        if alias_sub is not None:
+            out = ca.substitute(out, [alias_sub[0]], [alias_sub[1]])
+        if subst_old:
+            out = ca.substitute(out, [ca.vertcat(*subst_old)], [ca.vertcat(*subst_new)])
+        return out
+
+    paths, exprs, units = [], [], {}
+    for v in flat.variables:
+        paths.append(v.path)
+        exprs.append(v.sym)
+        units[v.path] = v.unit
+    for s in states:
+        ds = derivative_symbol(s)
+        name = f"der({describe_symbol(s.sym, s)})"
+        paths.append(name)
+        exprs.append(ds)
+        units[name] = f"{getattr(s, 'unit', '1')}/s"
+    out_exprs = express(exprs)
+    outputs = dict(zip(paths, out_exprs))
+    events = []
+    for ev in flat.events:
+        cond = express([ev.condition])[0]
+        upd = {k: express([ca.SX(val)])[0] for k, val in ev.update.items()}
+        rei = {k: express([ca.SX(val)])[0] for k, val in ev.reinit.items()}
+        events.append(type(ev)(cond, ev.direction, upd, rei, ev.origin, ev.label))
+
+    def start_of(sym):
+        d = lookup(sym)
+        return getattr(d, "start", 0.0), getattr(d, "nominal", 1.0) or 1.0
+
+    x_start = np.array([start_of(s)[0] for s in x], dtype=float)
+    x_nom = np.array([start_of(s)[1] for s in x], dtype=float)
+    z_start = np.array([start_of(s)[0] for s in z], dtype=float)
+    z_nom = np.array([start_of(s)[1] for s in z], dtype=float)
+    for k, s in enumerate(z):
+        d = lookup(s)
+        if isinstance(d, DerivativeOf):
+            z_nom[k] = max(abs(d.nominal), 1e-12)
+    stats.update(states=len(x), algebraic=len(z), dummy_derivatives=len(dummies))
+
+    p_values = np.array([p.value for p in flat.parameters] + [d.start for d in flat.discretes])
+    return StructuredDAE(
+        name=flat.name, x=x, x_paths=[describe_symbol(s) for s in x], x_start=x_start,
+        x_nominal=np.abs(x_nom), z=z, z_paths=[describe_symbol(s) for s in z],
+        z_start=z_start, z_nominal=np.abs(z_nom),
+        p=param_syms, p_paths=[p.path for p in flat.parameters] + [d.path for d in flat.discretes],
+        p_values=p_values, n_parameters=len(flat.parameters),
+        u=[i.sym for i in flat.inputs], u_paths=[i.path for i in flat.inputs],
+        u_start=np.array([i.start for i in flat.inputs], dtype=float),
+        ode=list(ode), alg=list(alg), alg_origins=alg_origins, outputs=outputs,
+        events=events, units=units, stats=stats, blocks=blocks, equations=equations,
+        flat=flat, parameter_decls=list(flat.parameters))
+
+
+def _only_parameters(expr, param_syms):
+    if expr.is_constant():
+        return True
+    hs = {p.element_hash() for p in param_syms}
+    return all(s.element_hash() in hs for s in ca.symvar(expr))
+
+
+def _derivatives_used(residuals, decls):
+    if not residuals:
+        return []
+    out = []
+    for s in ca.symvar(ca.vertcat(*residuals)):
+        d = lookup(s)
+        if isinstance(d, DerivativeOf):
+            out.append(d)
+    out.sort(key=lambda d: (d.order, d.of.path or ""))
+    return out
+
+
+def _check_well_posed(equations, variables, der_decls, flat):
+    """Matching with each derivative counted as its variable; DM on failure."""
+    base_h = {}
+    cols = []
+    for v in variables:
+        base_h[v.sym.element_hash()] = len(cols)
+        cols.append(v)
+    res = [e.residual for e in equations]
+    syms = [v.sym for v in variables] + [d.sym for d in der_decls]
+    rows_raw = incidence(res, syms)
+    n = len(variables)
+    col_of = list(range(n))
+    for d in der_decls:
+        col_of.append(base_h.get(d.of.sym.element_hash(), 0))
+    rows = [sorted({col_of[j] for j in r}) for r in rows_raw]
+    m = maximum_matching(rows, n)
+    if len(m) == len(rows) == n:
+        return
+    dm = dulmage_mendelsohn(rows, n, m)
+    raise structural_error(dm, equations, variables)
+
+
+def structural_error(dm, equations, variables):
+    """A :class:`StructuralError` naming the over- and under-determined sets."""
+    lines = []
+    report = {"over_equations": [], "over_variables": [], "under_equations": [],
+              "under_variables": []}
+    if dm.over_equations:
+        report["over_equations"] = [equations[i].describe() for i in dm.over_equations]
+        report["over_variables"] = [variables[j].path for j in dm.over_unknowns]
+        lines.append(
+            f"over-determined: {len(dm.over_equations)} equations for "
+            f"{len(dm.over_unknowns)} unknowns {{{', '.join(report['over_variables'])}}}:\n    "
+            + "\n    ".join(report["over_equations"]))
+    if dm.under_unknowns:
+        report["under_equations"] = [equations[i].describe() for i in dm.under_equations]
+        report["under_variables"] = [variables[j].path for j in dm.under_unknowns]
+        lines.append(
+            f"under-determined: {len(dm.under_unknowns)} unknowns "
+            f"{{{', '.join(report['under_variables'])}}} with only "
+            f"{len(dm.under_equations)} equations"
+            + (":\n    " + "\n    ".join(report["under_equations"]) if report["under_equations"] else ""))
+    comps = sorted({e.split(":")[0].split(" (")[0] for e in report["over_equations"] + report["under_equations"]}
+                   | {v.rsplit(".", 1)[0] for v in report["over_variables"] + report["under_variables"] if "." in v})
+    return StructuralError(
+        f"the system is structurally singular ({len(equations)} equations, "
+        f"{len(variables)} unknowns after alias elimination).\n  " + "\n  ".join(lines),
+        hint="remove one of the over-determining equations or add an equation for each "
+             "under-determined unknown (components involved: " + ", ".join(comps[:12]) + ")",
+        report=report)

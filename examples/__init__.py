@@ -1,0 +1,1 @@
+"""Bundled examples: each module builds a system and runs its study."""
