@@ -46,7 +46,7 @@ class CompiledSystem:
             pk = [phash[ca.SX(k).element_hash()] for k in ev.update]
             xk = [xhash[ca.SX(k).element_hash()] for k in ev.reinit]
             f = ca.Function("update", ins, [_vec(list(ev.update.values())),
-                                           _vec(list(ev.reinit.values()))], names, ["p", "x"])
+                                           _vec(list(ev.reinit.values()))], names, ["p_new", "x_new"])
             self.event_updates.append((pk, xk, f))
         self._integrators = {}
         # normalized-time DAE for the span integrators

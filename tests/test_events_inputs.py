@@ -1,0 +1,120 @@
+"""Event loop and input handling against closed forms."""
+
+import numpy as np
+import pytest
+
+import benchtwin as bt
+from benchtwin import Component, der
+from benchtwin.errors import InputError
+from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, PrescribedHeatFlow, ThermalConductor
+
+
+class BouncingBall(Component):
+    """Free fall with a restitution coefficient e at each impact (h = 0, falling)."""
+
+    def __init__(self, name, e=0.8, h0=1.0):
+        super().__init__(name)
+        self.e = self.parameter("e", e, min=0, max=1)
+        self.h = self.variable("h", start=h0, unit="m")
+        self.v = self.variable("v", start=0.0, unit="m/s")
+        self.bounces = self.discrete("bounces", 0.0)
+        self.event(self.h, direction=-1, reinit={self.v: -self.e * self.v},
+                   update={self.bounces: self.bounces + 1}, label="impact")
+
+    def equations(self):
+        return [der(self.h) == self.v, der(self.v) == -9.81]
+
+
+def test_bouncing_ball_impact_times():
+    s = Component("ball_sys")
+    s.ball = BouncingBall("ball", e=0.8, h0=1.0)
+    res = bt.simulate(s, 2.5, dt=0.01, rtol=1e-10, atol=1e-12)
+    g, e = 9.81, 0.8
+    t1 = np.sqrt(2 * 1.0 / g)
+    v1 = g * t1
+    expected = [t1]
+    v = v1
+    while expected[-1] + 2 * e * v / g < 2.5:
+        expected.append(expected[-1] + 2 * e * v / g)
+        v *= e
+    times = [t for t, origin, label in res.events]
+    assert len(times) == len(expected)
+    assert np.allclose(times, expected, atol=1e-7)
+    assert res["ball.bounces"][-1] == len(expected)
+    assert np.min(res["ball.h"]) > -1e-6
+
+
+class Heater(Component):
+    """Thermostat with hysteresis: heating on below 340 K, off above 350 K."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.port = self.port("port", bt.THERMAL)
+        self.on = self.discrete("on", 1.0)
+        self.P = self.parameter("P", 500.0, unit="W")
+        self.event(self.port.T - 350.0, direction=+1, update={self.on: 0.0}, label="off")
+        self.event(340.0 - self.port.T, direction=+1, update={self.on: 1.0}, label="on")
+
+    def equations(self):
+        return [self.port.Q_flow == -self.on * self.P]
+
+
+def test_thermostat_hysteresis_switches_at_thresholds():
+    s = Component("room")
+    s.mass = HeatCapacitor("mass", C=1000.0, T_start=300.0)
+    s.loss = ThermalConductor("loss", G=5.0)
+    s.amb = FixedTemperature("amb", T=300.0)
+    s.heater = Heater("heater")
+    bt.connect(s.mass.port, s.loss.port_a, s.heater.port)
+    bt.connect(s.loss.port_b, s.amb.port)
+    res = bt.simulate(s, 2000.0, dt=5.0, rtol=1e-10, atol=1e-10)
+    labels = [lab for _, _, lab in res.events]
+    assert labels[:4] == ["off", "on", "off", "on"]
+    # first switch-off: T(t) = 300 + 100 (1 - exp(-t G/C)) reaches 350 K at t = ln(2) C/G
+    assert res.events[0][0] == pytest.approx(np.log(2) * 1000 / 5, rel=1e-7)
+    # cooling from 350 to 340 with heater off: t = C/G ln(50/40)
+    assert res.events[1][0] - res.events[0][0] == pytest.approx(200 * np.log(50 / 40), rel=1e-7)
+    T = res["mass.T"]
+    assert T.max() < 350 + 1e-6 and T[res.t > 200].min() > 340 - 1e-6
+
+
+def heated_mass():
+    s = Component("heated")
+    s.mass = HeatCapacitor("mass", C=100.0, T_start=300.0)
+    s.loss = ThermalConductor("loss", G=10.0)
+    s.amb = FixedTemperature("amb", T=300.0)
+    s.heat = PrescribedHeatFlow("heat")
+    bt.connect(s.mass.port, s.loss.port_a, s.heat.port)
+    bt.connect(s.loss.port_b, s.amb.port)
+    return s
+
+
+def test_table_breakpoint_off_the_output_grid_is_honoured():
+    s = heated_mass()
+    t_step = 1.2345
+    table = bt.Table([0.0, t_step], [0.0, 1000.0], kind="zoh")
+    res = bt.simulate(s, 20.0, dt=1.0, inputs={"heat.Q_flow": table}, rtol=1e-11, atol=1e-11)
+    tau = 10.0
+    exact = np.where(res.t < t_step, 300.0, 300.0 + 100.0 * (1 - np.exp(-(res.t - t_step) / tau)))
+    assert np.max(np.abs(res["mass.T"] - exact)) < 1e-6
+
+
+def test_linear_table_and_callable_agree_with_ramp_solution():
+    s = heated_mass()
+    ramp = bt.Table([0.0, 10.0, 20.0], [0.0, 100.0, 200.0], kind="linear")
+    r1 = bt.simulate(s, 20.0, dt=0.5, inputs={"heat.Q_flow": ramp}, rtol=1e-11, atol=1e-11)
+    r2 = bt.simulate(s, 20.0, dt=0.5, inputs={"heat.Q_flow": lambda t: 10.0 * t},
+                     rtol=1e-11, atol=1e-11)
+    # C dT/dt = a t - G (T - 300): T - 300 = (a/G) (t - tau (1 - exp(-t/tau)))
+    a, G, tau = 10.0, 10.0, 10.0
+    exact = 300 + a / G * (r1.t - tau * (1 - np.exp(-r1.t / tau)))
+    assert np.max(np.abs(r1["mass.T"] - exact)) < 1e-7
+    assert np.max(np.abs(r2["mass.T"] - exact)) < 1e-7
+
+
+def test_bad_inputs_are_named():
+    s = heated_mass()
+    with pytest.raises(InputError, match="no input named 'heat.Q'"):
+        bt.simulate(s, 1.0, inputs={"heat.Q": 1.0})
+    with pytest.raises(InputError, match="increase strictly"):
+        bt.Table([0.0, 2.0, 1.0], [1.0, 2.0, 3.0])
