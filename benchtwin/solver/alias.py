@@ -89,22 +89,17 @@ def _rank(h, state_hashes, decl_of):
 
 
 def _alias_pair(res, unknown_hashes):
-    """(a, b, rel) if ``res`` is ``a - b`` or ``a + b`` (in either scaling)."""
-    if ca.n_nodes(res) > 4:
+    """(a, b, rel) if ``res`` is ``a - b`` or ``a + b``, so that ``a = rel * b``."""
+    if res.is_op(ca.OP_SUB):
+        rel = 1.0
+    elif res.is_op(ca.OP_ADD):
+        rel = -1.0
+    else:
         return None
-    syms = ca.symvar(res)
-    if len(syms) != 2:
+    a, b = res.dep(0), res.dep(1)
+    if not (a.is_symbolic() and b.is_symbolic()):
         return None
-    ha, hb = syms[0].element_hash(), syms[1].element_hash()
-    if ha not in unknown_hashes or hb not in unknown_hashes:
+    ha, hb = a.element_hash(), b.element_hash()
+    if ha == hb or ha not in unknown_hashes or hb not in unknown_hashes:
         return None
-    g = ca.jacobian(res, ca.vertcat(*syms))
-    if not g.is_constant():
-        return None
-    ca_, cb = float(ca.evalf(g[0])), float(ca.evalf(g[1]))
-    if abs(abs(ca_) - abs(cb)) > 1e-14 * abs(ca_) or ca_ == 0:
-        return None
-    if float(ca.evalf(ca.substitute(res, ca.vertcat(*syms), ca.DM.zeros(2)))) != 0.0:
-        return None
-    # ca a + cb b = 0  => a = -(cb/ca) b
-    return (syms[0], ha), (syms[1], hb), -cb / ca_
+    return (a, ha), (b, hb), rel

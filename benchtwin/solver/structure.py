@@ -77,6 +77,10 @@ class StructuredDAE:
     parameter_decls: list = field(default_factory=list)
 
 
+#: largest algebraic loop solved symbolically when it is linear with parameter coefficients
+MAX_LINEAR_BLOCK = 6
+
+
 def describe_symbol(sym, decl=None):
     decl = decl or lookup(sym)
     if decl is None:
@@ -153,7 +157,7 @@ def structure(flat):
     stats["largest_block"] = max((len(b.equations) for b in blocks), default=0)
 
     # -- symbolic solution of scalar linear blocks
-    param_vec = ca.vertcat(*param_syms) if param_syms else ca.SX(0, 1)
+    param_h = {p.element_hash() for p in param_syms}
     solved_syms, solved_exprs = [], []
     keep_eq, keep_var = [], []
     for b in blocks:
@@ -162,11 +166,23 @@ def structure(flat):
             v = unknowns[j]
             f = res[i]
             a = ca.jacobian(f, v)
-            if not ca.depends_on(a, v) and _only_parameters(a, param_syms) and \
+            if not ca.depends_on(a, v) and _only_parameters(a, param_h) and \
                     not (a.is_constant() and float(ca.evalf(a)) == 0.0):
                 b0 = ca.substitute(f, v, ca.SX(0))
                 solved_syms.append(v)
                 solved_exprs.append(-b0 / a)
+                continue
+        elif len(b.equations) <= MAX_LINEAR_BLOCK:
+            vs = ca.vertcat(*[unknowns[j] for j in b.unknowns])
+            fs = ca.vertcat(*[res[i] for i in b.equations])
+            A = ca.jacobian(fs, vs)
+            if not ca.depends_on(A, vs) and _only_parameters(A, param_h):
+                # a linear loop with parameter coefficients (rigidly joined inertias):
+                # solved once, symbolically, instead of by Newton at every step
+                sol = ca.solve(A, -ca.substitute(fs, vs, ca.SX.zeros(vs.numel())))
+                for k, j in enumerate(b.unknowns):
+                    solved_syms.append(unknowns[j])
+                    solved_exprs.append(sol[k])
                 continue
         keep_eq.extend(b.equations)
         keep_var.extend(b.unknowns)
@@ -244,11 +260,10 @@ def structure(flat):
         flat=flat, parameter_decls=list(flat.parameters))
 
 
-def _only_parameters(expr, param_syms):
+def _only_parameters(expr, param_hashes):
     if expr.is_constant():
         return True
-    hs = {p.element_hash() for p in param_syms}
-    return all(s.element_hash() in hs for s in ca.symvar(expr))
+    return all(s.element_hash() in param_hashes for s in ca.symvar(expr))
 
 
 def _derivatives_used(residuals, decls):
