@@ -30,9 +30,10 @@ class Equation:
     __slots__ = ("residual", "label", "lhs", "rhs")
 
     def __init__(self, lhs, rhs=0, label=None):
-        self.lhs = ca.SX(lhs)
-        self.rhs = ca.SX(rhs)
-        self.residual = self.lhs - self.rhs
+        self.lhs = lhs if isinstance(lhs, ca.SX) else ca.SX(lhs)
+        self.rhs = rhs if isinstance(rhs, ca.SX) else ca.SX(rhs)
+        self.residual = self.lhs - self.rhs if not (isinstance(rhs, (int, float)) and rhs == 0) \
+            else self.lhs
         self.label = label
 
 
@@ -47,24 +48,23 @@ def as_equations(items, where):
     for item in items:
         if isinstance(item, Equation):
             e = item
-        elif isinstance(item, (ca.SX, float, int)):
-            item = ca.SX(item)
-            if item.numel() == 1 and item.is_op(ca.OP_EQ):
-                e = Equation(item.dep(0), item.dep(1))
-            elif item.numel() > 1:
-                out.extend(as_equations([item[i] for i in range(item.numel())], where))
-                continue
-            else:
-                e = Equation(item, 0)
         elif isinstance(item, bool):
             raise ModelDefinitionError(
                 f"{where}: an equation evaluated to the Python bool {item}",
                 hint="write equations with CasADi symbols; a comparison of two numbers is not an equation")
+        elif isinstance(item, (ca.SX, float, int)):
+            if not isinstance(item, ca.SX):
+                item = ca.SX(item)
+            if item.is_scalar():
+                e = Equation(item.dep(0), item.dep(1)) if item.is_op(ca.OP_EQ) else Equation(item)
+            else:
+                out.extend(as_equations([item[i] for i in range(item.numel())], where))
+                continue
         else:
             raise ModelDefinitionError(
                 f"{where}: equations() returned {type(item).__name__}, not an equation",
                 hint="return a list of `lhs == rhs` CasADi expressions")
-        if e.residual.numel() > 1:
+        if not e.residual.is_scalar():
             for i in range(e.residual.numel()):
                 out.append(Equation(e.lhs[i] if e.lhs.numel() > 1 else e.lhs,
                                     e.rhs[i] if e.rhs.numel() > 1 else e.rhs, e.label))
