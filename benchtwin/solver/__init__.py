@@ -44,5 +44,5 @@ def steady_state(system, inputs=None, params=None, t=0.0):
     p = sim.parameter_vector(params)
     inputs = inputs or {}
     u = np.array([float(inputs.get(path, d)) for path, d in
-                  zip(csys.sdae.u_paths, csys.sdae.u_start)])
+                  zip(csys.info.u_paths, csys.info.u_start)])
     return _steady(csys, p, u, t)

@@ -7,10 +7,75 @@ ends of the span as integrator parameters: a span of any length reuses the
 integrator built for its (normalized) output grid.
 """
 
+from dataclasses import dataclass, field
+
 import casadi as ca
 import numpy as np
 
 from ..components.variables import time
+from ..errors import ParameterRangeError
+
+
+@dataclass
+class EventInfo:
+    origin: str
+    label: str
+    direction: int
+
+
+@dataclass
+class EquationInfo:
+    text: str
+
+    def describe(self):
+        return self.text
+
+
+@dataclass
+class SystemInfo:
+    """Plain (picklable) description of a compiled system: names, starts, ranges."""
+
+    name: str
+    x_paths: list
+    x_start: np.ndarray
+    x_nominal: np.ndarray
+    z_paths: list
+    z_start: np.ndarray
+    z_nominal: np.ndarray
+    p_paths: list
+    p_values: np.ndarray
+    n_parameters: int
+    p_ranges: list          # (owner label, name, unit, min, max) per parameter
+    u_paths: list
+    u_start: np.ndarray
+    units: dict
+    events: list            # EventInfo
+    alg_origins: list       # EquationInfo
+    stats: dict = field(default_factory=dict)
+
+    def check_parameter(self, k, value):
+        """Range-check parameter ``k``; returns the value as float."""
+        owner, name, unit, lo, hi = self.p_ranges[k]
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ParameterRangeError(f"{owner}: {name} must be a number, got {value!r}") from None
+        if not (lo <= value <= hi):
+            raise ParameterRangeError(
+                f"{owner}: {name} must be in [{lo}, {hi}] {unit}, got {value}",
+                hint=f"pass a value of {name} within its valid range")
+        return value
+
+
+def system_info(s):
+    """The :class:`SystemInfo` of a StructuredDAE."""
+    ranges = [(getattr(d.owner, "label", "?"), d.name, d.unit, d.min, d.max)
+              for d in s.parameter_decls]
+    return SystemInfo(
+        s.name, list(s.x_paths), s.x_start, s.x_nominal, list(s.z_paths), s.z_start,
+        s.z_nominal, list(s.p_paths), s.p_values, s.n_parameters, ranges, list(s.u_paths),
+        s.u_start, dict(s.units), [EventInfo(e.origin, e.label, e.direction) for e in s.events],
+        [EquationInfo(e.describe()) for e in s.alg_origins], dict(s.stats))
 
 
 class CompiledSystem:
@@ -25,6 +90,7 @@ class CompiledSystem:
 
     def __init__(self, sdae):
         self.sdae = sdae
+        self.info = system_info(sdae)
         s = sdae
         self.nx, self.nz, self.np, self.nu = len(s.x), len(s.z), len(s.p), len(s.u)
         self.x = _vec(s.x)
@@ -55,11 +121,34 @@ class CompiledSystem:
         u0, u1 = ca.SX.sym("u0", self.nu), ca.SX.sym("u1", self.nu)
         u_tau = u0 + tau * (u1 - u0)
         ode, alg = self.dae(self.x, self.z, self.p, u_tau, t0 + tau * dt)
-        self._span_dae = {"x": self.x, "z": self.z, "t": tau,
-                          "p": ca.vertcat(self.p, u0, u1, t0, dt),
-                          "ode": dt * ode, "alg": alg}
-        if self.nz == 0:
-            del self._span_dae["z"], self._span_dae["alg"]
+        # CasADi's oracle layout for integrators: inputs t, x, z, p, u; outputs ode, alg, quad, zero
+        self.span_dae = ca.Function(
+            "span_dae", [tau, self.x, self.z, ca.vertcat(self.p, u0, u1, t0, dt), ca.SX(0, 1)],
+            [dt * ode, alg, ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
+
+    # -- pickling: Functions travel, symbolic model objects do not --------------
+    _FUNCTIONS = ("dae", "out", "events", "span_dae")
+
+    def __getstate__(self):
+        state = {k: getattr(self, k) for k in self._FUNCTIONS}
+        state.update(info=self.info, output_paths=self.output_paths,
+                     event_updates=self.event_updates,
+                     sizes=(self.nx, self.nz, self.np, self.nu))
+        return state
+
+    def __setstate__(self, state):
+        for k in self._FUNCTIONS:
+            setattr(self, k, state[k])
+        self.info = state["info"]
+        self.output_paths = state["output_paths"]
+        self.event_updates = state["event_updates"]
+        self.nx, self.nz, self.np, self.nu = state["sizes"]
+        self.sdae = None
+        self.x = ca.SX.sym("x", self.nx)
+        self.z = ca.SX.sym("z", self.nz)
+        self.p = ca.SX.sym("p", self.np)
+        self.u = ca.SX.sym("u", self.nu)
+        self._integrators = {}
 
     @property
     def solver(self):
@@ -77,7 +166,7 @@ class CompiledSystem:
                 opts["max_step_size"] = max_step
             if solver == "idas":
                 opts["calc_ic"] = True
-            f = ca.integrator("span", solver, self._span_dae, 0.0, list(grid[1:]), opts)
+            f = ca.integrator("span", solver, self.span_dae, 0.0, list(grid[1:]), opts)
             self._integrators[key] = f
         return f
 

@@ -33,7 +33,7 @@ class InitReport:
 def algebraic_solver(csys):
     """Solver of ``alg(x, z, p, u, t) = 0`` for ``z``, cached on ``csys``."""
     if getattr(csys, "_alg_solver", None) is None:
-        s = csys.sdae
+        s = csys.info
         q = ca.vertcat(csys.x, csys.p, csys.u, time)
         _, alg = csys.dae(csys.x, csys.z, csys.p, csys.u, time)
         csys._alg_solver = NonlinearSolver(csys.z, q, alg, s.z_nominal)
@@ -42,7 +42,7 @@ def algebraic_solver(csys):
 
 def consistent_initial(csys, x0, z_guess, p, u0, t0, tol=1e-8):
     """Solve the algebraic unknowns at ``t0``; return ``(z0, InitReport)``."""
-    s = csys.sdae
+    s = csys.info
     report = InitReport(t0, dict(zip(s.x_paths, map(float, x0))),
                         inputs=dict(zip(s.u_paths, map(float, u0))))
     if csys.nz == 0:

@@ -29,7 +29,7 @@ class Simulator:
 
     def __init__(self, compiled):
         self.c = compiled
-        self.s = compiled.sdae
+        self.s = compiled.info
 
     def parameter_vector(self, params=None):
         """Default parameter values with ``params`` ({path: value}) applied, range-checked."""
@@ -42,7 +42,7 @@ class Simulator:
                                      hint="see `benchtwin check` for the parameter list")
                 k = index[path]
                 if k < self.s.n_parameters:
-                    val = self.s.parameter_decls[k].check(val)
+                    val = self.s.check_parameter(k, val)
                 p[k] = float(val)
         return p
 

@@ -24,7 +24,7 @@ class SteadyState:
 
 def steady_state(csys, p, u, t=0.0, x_guess=None, z_guess=None, tol=1e-8):
     """Solve the steady state of ``csys`` for parameters ``p`` and constant inputs ``u``."""
-    s = csys.sdae
+    s = csys.info
     if getattr(csys, "_steady_solver", None) is None:
         w = ca.vertcat(csys.x, csys.z)
         q = ca.vertcat(csys.p, csys.u, time)
