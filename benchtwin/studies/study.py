@@ -1,0 +1,126 @@
+"""A study: one system, many cases, run in-process, in a process pool or on Dask.
+
+The symbolic system is built once; workers receive the pickled compiled
+system (CasADi Functions) and each case's values, never Python model
+objects. Any ``concurrent.futures.Executor`` works, so a Dask cluster is
+``client.get_executor()``.
+"""
+
+import os
+import pickle
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+from ..errors import InputError
+from ..solver import CompiledSystem, build
+from .store import CaseStore
+from .worker import run_case
+
+
+@dataclass
+class StudySpec:
+    """What each case simulates and keeps (sent to workers; must pickle)."""
+
+    t_end: float
+    dt: float = None
+    t: object = None
+    inputs: object = None     # dict of inputs, or a module-level function case -> dict
+    metrics: dict = field(default_factory=dict)  # name -> path (final value) or function(res)
+    signals: list = field(default_factory=list)  # paths kept as trajectories
+    rtol: float = 1e-6
+    atol: float = 1e-8
+
+
+class Study:
+    """A set of cases of one system.
+
+    Parameters
+    ----------
+    system : Component or CompiledSystem
+    cases : DataFrame from :mod:`benchtwin.studies.cases`
+    t_end, dt : float, s
+    inputs : dict or function(case values) -> dict
+    metrics : dict name -> variable path (its final value) or function(Result) -> float
+    signals : list of variable paths to keep as trajectories
+    directory : path, optional; where results are written case by case (enables resume)
+    """
+
+    def __init__(self, system, cases, t_end, dt=None, t=None, inputs=None, metrics=None,
+                 signals=None, directory=None, rtol=1e-6, atol=1e-8):
+        self.compiled = system if isinstance(system, CompiledSystem) else build(system)
+        if not isinstance(cases, pd.DataFrame) or len(cases) == 0:
+            raise InputError("a study needs a non-empty DataFrame of cases "
+                             "(see benchtwin.studies.grid, latin_hypercube, random_draws, table)")
+        self.cases = cases
+        self.spec = StudySpec(t_end, dt, t, inputs, dict(metrics or {}), list(signals or []),
+                              rtol, atol)
+        self.store = CaseStore(directory) if directory else None
+        self._payload = pickle.dumps(self.compiled)
+        self._records = {}
+
+    def run(self, executor="process", workers=None, progress=True, retry_failed=False):
+        """Run every case not yet done; returns the results table.
+
+        Parameters
+        ----------
+        executor : 'inline', 'process', or a concurrent.futures.Executor (e.g.
+            ``dask.distributed.Client(...).get_executor()``)
+        workers : int, for 'process' (default: all cores)
+        progress : bool, show a tqdm progress bar
+        retry_failed : bool, rerun cases recorded as failed
+        """
+        todo = self._todo(retry_failed)
+        bar = _progress(len(todo), progress)
+        try:
+            if executor == "inline":
+                for case in todo:
+                    self._finish(run_case(self._payload, self.spec, case, self._values(case)))
+                    bar.update(1)
+            elif executor == "process":
+                with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+                    self._drain(pool, todo, bar)
+            elif isinstance(executor, Executor):
+                self._drain(executor, todo, bar)
+            else:
+                raise InputError(f"executor must be 'inline', 'process' or an Executor, got {executor!r}")
+        finally:
+            bar.close()
+        return self.results()
+
+    def _drain(self, pool, todo, bar):
+        futures = [pool.submit(run_case, self._payload, self.spec, c, self._values(c)) for c in todo]
+        for fut in as_completed(futures):
+            self._finish(fut.result())
+            bar.update(1)
+
+    def _todo(self, retry_failed):
+        done = set()
+        if self.store is not None:
+            table = self.store.table()
+            if len(table):
+                ok = table["status"] == "ok"
+                done = set(table.index[ok] if retry_failed else table.index)
+        return [int(c) for c in self.cases.index if int(c) not in done]
+
+    def _values(self, case):
+        return {k: float(v) for k, v in self.cases.loc[case].items()}
+
+    def _finish(self, record):
+        if self.store is not None:
+            self.store.write(dict(record), self._values(record["case"]))
+        record.pop("signals", None)
+        self._records[record["case"]] = record
+
+    def results(self):
+        """Results table: one row per case, its values, metrics, status, error and wall time."""
+        if self.store is not None:
+            return self.store.table()
+        rows = [{**self._values(c), **r} for c, r in sorted(self._records.items())]
+        return pd.DataFrame(rows).set_index("case") if rows else pd.DataFrame()
+
+
+def _progress(n, show):
+    from tqdm.auto import tqdm
+    return tqdm(total=n, disable=not show, desc="cases", unit="case")

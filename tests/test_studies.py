@@ -1,0 +1,109 @@
+"""Studies: same answers in-process, in a pool and on Dask; resume; failures recorded."""
+
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from benchtwin.examples import thermal_rc
+from benchtwin.studies import Study, grid, latin_hypercube, random_draws
+
+
+def analytic_final(G, C, t_end=5.0):
+    return 300.0 + 100.0 * np.exp(-t_end * G / C)
+
+
+def rc_study(cases, **kw):
+    return Study(thermal_rc.build(), cases, t_end=5.0, dt=0.5, rtol=1e-10, atol=1e-10,
+                 metrics={"T_end": "mass.T", "Q_max": _q_max}, **kw)
+
+
+def _q_max(res):
+    return float(np.max(res["wall.Q_flow"]))
+
+
+def test_case_generators_are_seeded_and_stratified():
+    a = latin_hypercube(50, 3, **{"wall.G": (1.0, 3.0)})
+    b = latin_hypercube(50, 3, **{"wall.G": (1.0, 3.0)})
+    assert a.equals(b)
+    counts = np.histogram(a["wall.G"], bins=10, range=(1, 3))[0]
+    assert np.all(counts == 5)  # one draw per stratum of width 2/50, five per tenth
+    g = grid(**{"wall.G": [1, 2, 3], "mass.C": [5, 10]})
+    assert len(g) == 6
+    r = random_draws(1000, 7, **{"wall.G": ("normal", 2.0, 0.1)})
+    assert abs(r["wall.G"].mean() - 2.0) < 0.01 and abs(r["wall.G"].std() - 0.1) < 0.01
+
+
+def test_inline_and_process_pool_agree_with_closed_form():
+    cases = random_draws(12, 11, **{"wall.G": ("uniform", 1.0, 3.0), "mass.C": ("normal", 10, 1)})
+    inline = rc_study(cases).run(executor="inline", progress=False)
+    pooled = rc_study(cases).run(executor="process", workers=2, progress=False)
+    assert (inline["status"] == "ok").all()
+    expected = analytic_final(cases["wall.G"], cases["mass.C"])
+    assert np.allclose(inline["T_end"], expected, atol=1e-6)
+    pd.testing.assert_series_equal(inline["T_end"], pooled["T_end"], check_exact=True)
+    # the wall carries its largest heat flow at t = 0: G (400 K - 300 K)
+    assert np.allclose(inline["Q_max"], cases["wall.G"] * 100.0)
+
+
+def test_dask_local_cluster_gives_the_same_results():
+    distributed = pytest.importorskip("dask.distributed")
+    cases = grid(**{"wall.G": [1.0, 2.0, 4.0]})
+    inline = rc_study(cases).run(executor="inline", progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        on_dask = rc_study(cases).run(executor=client.get_executor(), progress=False)
+    pd.testing.assert_series_equal(inline["T_end"], on_dask["T_end"], check_exact=True)
+
+
+def test_failed_case_is_recorded_and_others_finish(tmp_path):
+    cases = pd.DataFrame({"wall.G": [2.0, -1.0, 3.0]})
+    res = rc_study(cases, directory=tmp_path).run(executor="inline", progress=False)
+    assert list(res["status"]) == ["ok", "error", "ok"]
+    assert "wall: G must be in" in res.loc[1, "error"]
+    assert res.loc[2, "T_end"] == pytest.approx(analytic_final(3.0, 10.0), abs=1e-6)
+
+
+def test_killed_study_resumes_without_redoing_finished_cases(tmp_path):
+    script = tmp_path / "run.py"
+    script.write_text(textwrap.dedent(f"""
+        import time
+        from benchtwin.examples import thermal_rc
+        from benchtwin.studies import Study, grid
+        import benchtwin.studies.worker as w
+        original = w.run_case
+        def slow(*a, **k):
+            time.sleep(0.3)
+            return original(*a, **k)
+        import benchtwin.studies.study as s
+        s.run_case = slow
+        cases = grid(**{{"wall.G": [1.0 + 0.1 * i for i in range(30)]}})
+        Study(thermal_rc.build(), cases, t_end=5.0, dt=0.5, metrics={{"T_end": "mass.T"}},
+              directory={str(tmp_path / 'store')!r}).run(executor="inline", progress=False)
+    """))
+    proc = subprocess.Popen([sys.executable, str(script)])
+    store = tmp_path / "store"
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(store.glob("case_*.parquet"))) < 5:
+        time.sleep(0.1)
+    proc.kill()
+    proc.wait()
+    finished = {p.name: p.stat().st_mtime_ns for p in store.glob("case_*.parquet")}
+    assert 5 <= len(finished) < 30
+    # whatever the kill interrupted, every result file is whole (renamed into place)
+    for p in store.glob("case_*.parquet"):
+        assert pd.read_parquet(p)["status"].iloc[0] == "ok"
+    cases = grid(**{"wall.G": [1.0 + 0.1 * i for i in range(30)]})
+    study = Study(thermal_rc.build(), cases, t_end=5.0, dt=0.5, metrics={"T_end": "mass.T"},
+                  directory=store)
+    assert len(study._todo(False)) == 30 - len(finished)
+    res = study.run(executor="inline", progress=False)
+    assert len(res) == 30 and (res["status"] == "ok").all()
+    for name, mtime in finished.items():
+        assert (store / name).stat().st_mtime_ns == mtime  # kept, not redone
+    assert np.allclose(res["T_end"], analytic_final(cases["wall.G"], 10.0), atol=1e-5)
