@@ -1,0 +1,175 @@
+"""State selection by dummy derivatives (Mattsson and Soederlind 1993).
+
+After Pantelides' algorithm the system has one equation more for every
+differentiation. For each of them one derivative becomes an algebraic
+unknown, a *dummy derivative*, so that the system is square again and of
+index 1. Level by level from the most differentiated equations down:
+
+1. ``H_1``: the differentiated equations at their highest derivative;
+   ``z_1``: the highest derivatives they use.
+2. Choose ``len(H_j)`` columns of the Jacobian ``dH_j/dz_j`` forming a
+   non-singular block: those derivatives are the dummies.
+3. ``H_{j+1}``: the equations of ``H_j`` one derivative lower, where that
+   is still a differentiated equation; ``z_{j+1}``: the chosen derivatives
+   one order lower. Repeat until ``H`` is empty.
+
+The Jacobians are evaluated at the start values, one connected block of
+the differentiated equations at a time, so the dense work is limited to
+the parts of the system that were differentiated. The choice is static: it
+holds while the chosen block stays non-singular (for a pendulum started at
+30 degrees, ``y`` as a function of ``x`` is fine for the whole swing).
+
+References
+----------
+Mattsson, S. E., Soederlind, G. (1993). Index reduction in
+differential-algebraic equations using dummy derivatives. SIAM J. Sci.
+Comput. 14(3), 677-692. https://doi.org/10.1137/0914043
+"""
+
+import casadi as ca
+import networkx as nx
+import numpy as np
+
+from ..components.variables import lookup
+from ..errors import StructuralError
+
+#: a column whose part independent of the chosen ones is below this
+#: fraction of the largest column is treated as dependent
+RANK_TOL = 1e-9
+
+
+def select_columns(G, priority=None, tol=RANK_TOL):
+    """Choose ``G.shape[0]`` columns of ``G`` forming a non-singular block.
+
+    Greedy over a linear matroid: columns are taken in order of
+    ``priority`` (lower first) and, within a priority, by the largest part
+    orthogonal to the columns already taken (Gram-Schmidt with column
+    pivoting). Any independent set extends to a basis, so the greedy
+    choice completes whenever ``G`` has full row rank.
+
+    Parameters
+    ----------
+    G : array (m, n), m <= n
+    priority : sequence of int, length n, optional
+    tol : float
+        Relative rank tolerance.
+
+    Returns
+    -------
+    list of int
+        Column indices in the order chosen; fewer than ``m`` if ``G`` is
+        rank deficient.
+
+    Examples
+    --------
+    The pendulum's second-derivative block: rows ``d2/dt2 (x^2 + y^2)``,
+    ``d/dt (der(x) = vx)``, ``d/dt (der(y) = vy)``; columns ``der2(x)``,
+    ``der2(y)``, ``der(vx)``, ``der(vy)`` at ``x = 0.5, y = -0.866``.
+    Preferring the second derivatives, ``der(vy)`` completes the block:
+
+    >>> G = [[1.0, -1.732, 0, 0], [1, 0, -1, 0], [0, 1, 0, -1]]
+    >>> select_columns(G, priority=[0, 0, 1, 1])
+    [1, 0, 3]
+    """
+    G = np.array(G, dtype=float)
+    m, n = G.shape
+    priority = list(priority) if priority is not None else [0] * n
+    norms = np.linalg.norm(G, axis=0)
+    floor = tol * (norms.max() if n else 0.0)
+    R = G.copy()
+    chosen = []
+    for tier in sorted(set(priority)):
+        cols = [c for c in range(n) if priority[c] == tier]
+        while len(chosen) < m and cols:
+            left = np.linalg.norm(R[:, cols], axis=0)
+            k = int(np.argmax(left))
+            if not left[k] > floor:
+                break
+            c = cols.pop(k)
+            q = R[:, c] / left[k]
+            R -= np.outer(q, q @ R)
+            chosen.append(c)
+    return chosen
+
+
+def select_dummies(pr, residuals, syms, tiers, point, name=str, eq_name=str):
+    """Dummy derivatives of a system differentiated by Pantelides' algorithm.
+
+    Parameters
+    ----------
+    pr : PantelidesResult
+    residuals : list of SX
+        Every equation, indexed as in ``pr.rows``.
+    syms : list of SX
+        Every variable and derivative, indexed as in ``pr.derivative``.
+    tiers : dict {variable: int}
+        Preference for making a variable a dummy (lower first).
+    point : callable SX -> float
+        Value of any symbol at the point where the choice is made.
+    name, eq_name : callable
+        Names of variables and equations for the report and errors.
+
+    Returns
+    -------
+    dummies : list of int
+        The variables (derivatives) demoted to algebraic unknowns.
+    levels : list of dict
+        Per level: the equations, the candidate derivatives, the dummies.
+
+    Raises
+    ------
+    StructuralError
+        If a block is singular at ``point`` for every choice.
+    """
+    lower = {d: j for j, d in enumerate(pr.derivative) if d is not None}
+    H = [i for i in range(len(pr.rows))
+         if pr.eq_parent[i] is not None and pr.eq_derivative[i] is None]
+    z = sorted({j for i in H for j in pr.rows[i] if pr.derivative[j] is None and j in lower})
+    dummies, levels = [], []
+    while H:
+        chosen = []
+        for rows, cols in _blocks(H, z, pr.rows):
+            chosen += _choose(rows, cols, residuals, syms, tiers, point, name, eq_name)
+        levels.append({"equations": [eq_name(i) for i in H],
+                       "candidates": [name(j) for j in z],
+                       "dummies": [name(j) for j in chosen]})
+        dummies += chosen
+        H = [pr.eq_parent[i] for i in H if pr.eq_parent[pr.eq_parent[i]] is not None]
+        z = sorted(lower[j] for j in chosen if lower[j] in lower)
+    return dummies, levels
+
+
+def _blocks(H, z, rows):
+    """Connected parts of the (equations H) x (derivatives z) incidence."""
+    zs = set(z)
+    g = nx.Graph()
+    g.add_nodes_from(("e", i) for i in H)
+    g.add_edges_from((("e", i), ("v", j)) for i in H for j in rows[i] if j in zs)
+    for comp in nx.connected_components(g):
+        yield (sorted(k for t, k in comp if t == "e"), sorted(k for t, k in comp if t == "v"))
+
+
+def _choose(rows, cols, residuals, syms, tiers, point, name, eq_name):
+    if len(cols) < len(rows):
+        raise StructuralError(
+            "the differentiated equations " + "; ".join(eq_name(i) for i in rows)
+            + f" use only {len(cols)} highest derivatives", hint="report this model; "
+            "it is a benchtwin bug")
+    J = ca.jacobian(ca.vertcat(*[residuals[i] for i in rows]), ca.vertcat(*[syms[j] for j in cols]))
+    args = ca.symvar(J)
+    f = ca.Function("dummy_block", [ca.vertcat(*args)] if args else [ca.SX(0, 1)], [J])
+    G = np.array(f([point(s) for s in args]), dtype=float).reshape(len(rows), len(cols))
+    # scale: a column by its variable's nominal value, a row by its largest entry
+    nominal = np.array([abs(getattr(lookup(syms[j]), "nominal", 1.0) or 1.0) for j in cols])
+    G = G * nominal
+    rmax = np.abs(G).max(axis=1)
+    G = G / np.where(rmax > 0, rmax, 1.0)[:, None]
+    picked = select_columns(G, [tiers.get(j, 2) for j in cols])
+    if len(picked) < len(rows) or not np.all(np.isfinite(G)):
+        raise StructuralError(
+            "no states can be chosen: at the start values the differentiated equations "
+            + "; ".join(eq_name(i) for i in rows) + " are singular with respect to "
+            + ", ".join(name(j) for j in cols),
+            hint="give start values (start=...) that describe a regular configuration of "
+                 "these components, not a singular one")
+    return [cols[k] for k in picked]
