@@ -1,0 +1,24 @@
+"""Engine library: crank mechanism, friction, brake, simplified engine.
+
+Mechanical side and bench (crankshaft, friction, brake, simplified engine);
+the cylinder, gas path and exhaust parts add their names below.
+"""
+
+from .brake import AsynchronousMachine, DynamicBrake
+from .crankshaft import (Crankshaft, Driveshaft, Flywheel, Reducer, VehicleLoad,
+                         cylinder_phases, piston_acceleration, piston_position,
+                         piston_series, piston_velocity)
+from .friction import (ChenFlynnFriction, CoulombFriction, StribeckFriction, ViscousFriction,
+                       andrade_fit, andrade_viscosity, chen_flynn_fmep, hersey_number,
+                       mep_to_torque, stribeck_coefficient)
+from .simplified import SimplifiedEngine, reference_pressure, run_up_time
+
+__all__ = [
+    # mechanical side and bench
+    "Crankshaft", "Flywheel", "Reducer", "Driveshaft", "VehicleLoad", "cylinder_phases",
+    "piston_position", "piston_velocity", "piston_acceleration", "piston_series",
+    "ViscousFriction", "CoulombFriction", "StribeckFriction", "ChenFlynnFriction",
+    "andrade_viscosity", "andrade_fit", "hersey_number", "stribeck_coefficient",
+    "chen_flynn_fmep", "mep_to_torque", "AsynchronousMachine", "DynamicBrake",
+    "SimplifiedEngine", "reference_pressure", "run_up_time",
+]
