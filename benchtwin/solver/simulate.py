@@ -110,6 +110,12 @@ class Simulator:
                     P[:, k + 1:k + 1 + n_out] = p[:, None]
                     k += n_out
                     x, z, ta = xs[:, -1], zs[:, -1], tb
+                    if tb in bps and self.c.nz:
+                        # inputs jump at tb: the algebraics jump with them, so the row
+                        # at tb holds right-continuous values, as the inputs do
+                        z, _ = consistent_initial(self.c, x, z, p, u_at(tb), tb)
+                        if abs(grid[k] - tb) <= 1e-12 * max(1.0, abs(tb)):
+                            Z[:, k] = z
                     break
                 j, ev_index, te, xe, ze = hit  # crossing after pts[j]
                 n_out = sum(1 for i in idx if grid[i] < te)
@@ -210,11 +216,12 @@ class Simulator:
             gm = self._g(xm, zm, p, uu(tm), tm)
             earlier = [k for k in crossed if _crosses(ga[k], gm[k], self.s.events[k].direction)]
             if earlier:
-                hi, ghi = tm, gm[earlier[0]]
-                i = earlier[0]
-                glo = ga[i]
+                if earlier[0] != i:  # another event crosses first: bracket that one
+                    i = earlier[0]
+                    glo = ga[i]
+                hi, ghi = tm, gm[i]
                 if side == -1:
-                    glo *= 0.5
+                    glo *= 0.5  # Illinois: halve the retained end's value, cumulatively
                 side = -1
             else:
                 lo, glo = tm, gm[i]

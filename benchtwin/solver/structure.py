@@ -229,7 +229,12 @@ def structure(flat):
     for ev in flat.events:
         cond = express([ev.condition])[0]
         upd = {k: express([ca.SX(val)])[0] for k, val in ev.update.items()}
-        rei = {k: express([ca.SX(val)])[0] for k, val in ev.reinit.items()}
+        rei = {}
+        for k, val in ev.reinit.items():
+            # a reinit may name an alias of a state (a flange speed joined to an
+            # inertia): re-initialize the canonical state, member = sign * canonical
+            canon, sgn = aliases.get(ca.SX(k).element_hash(), (k, 1.0))
+            rei[canon] = express([ca.SX(val) / sgn])[0]
         events.append(type(ev)(cond, ev.direction, upd, rei, ev.origin, ev.label))
 
     def start_of(sym):
