@@ -1,0 +1,322 @@
+"""The ``benchtwin`` command line.
+
+::
+
+    benchtwin simulate EXAMPLE [--csv OUT.csv] [--plot OUT.png] [--t-end S]
+    benchtwin check EXAMPLE
+    benchtwin graph EXAMPLE --format graphml|dot|json|latex|markdown [-o OUT]
+    benchtwin steady NET.inp --json OUT.json
+    benchtwin discover SYSTEM DATA.csv --json REPORT.json --plot REPORT.png [--map col=var ...]
+
+EXAMPLE is a bundled example name (``thermal_rc``) or the path of a ``.py``
+file that follows the example convention (``benchtwin/examples/__init__.py``).
+A benchtwin error is printed as its message (which names the culprit and a
+fix) and exits with status 2; anything unexpected exits with status 1 and a
+one-line message (``--traceback`` shows the whole story).
+"""
+
+import argparse
+import inspect
+import os
+import sys
+
+from .errors import BenchtwinError, InputError
+
+#: file extension written by ``graph`` for each format
+GRAPH_EXT = {"graphml": "graphml", "dot": "dot", "json": "json", "latex": "tex",
+             "markdown": "md"}
+
+
+def main(argv=None):
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return args.func(args) or 0
+    except BenchtwinError as exc:
+        if args.traceback:
+            raise
+        print(f"benchtwin {args.command}: {_message(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"benchtwin {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # the one place that turns any failure into a status
+        if args.traceback:
+            raise
+        first = (_message(exc).strip().splitlines() or [""])[0]
+        print(f"benchtwin {args.command}: unexpected error: {type(exc).__name__}: {first} "
+              "(run with --traceback for details)", file=sys.stderr)
+        return 1
+
+
+def _message(exc):
+    # str() of a KeyError subclass is the repr of its message; show the text itself
+    return str(exc.args[0]) if len(exc.args) == 1 else str(exc)
+
+
+def build_parser():
+    """The argparse parser of every subcommand."""
+    # --traceback is accepted before and after the subcommand; SUPPRESS keeps the
+    # subparser from overwriting a value given before it
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--traceback", action="store_true", default=argparse.SUPPRESS,
+                        help="show the full traceback of an error")
+    parser = argparse.ArgumentParser(
+        prog="benchtwin",
+        description="Acausal models of engines and cooling systems, solved with CasADi.")
+    parser.add_argument("--traceback", action="store_true",
+                        help="show the full traceback of an error")
+    from . import __version__
+    parser.add_argument("--version", action="version", version=f"benchtwin {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("simulate", parents=[common], help="run an example; write CSV and PNG",
+                       description="Run the example's run(); write table(res) as CSV and "
+                                   "the example's plot(res, path) as PNG.")
+    p.add_argument("example", help="bundled example name or path to an example .py file")
+    p.add_argument("--csv", help="CSV output (default: EXAMPLE.csv)")
+    p.add_argument("--plot", help="PNG output (default: EXAMPLE.png)")
+    p.add_argument("--t-end", type=float, help="simulation horizon in s (default: the example's)")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("check", parents=[common], help="structural report of an example",
+                       description="Flatten and analyse the example's system; print counts, "
+                                   "states, BLT blocks, parameters and inputs.")
+    p.add_argument("example")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("graph", parents=[common],
+                       help="export the equation or component graph, or the equations",
+                       description="Write the equation graph (or --graph components) as "
+                                   "GraphML, DOT or JSON, or the equations as LaTeX or Markdown.")
+    p.add_argument("example")
+    p.add_argument("--format", "-f", required=True, choices=sorted(GRAPH_EXT))
+    p.add_argument("--graph", choices=("equations", "components"), default="equations",
+                   help="which graph (graphml, dot, json): the bipartite equation graph "
+                        "(default) or the component connection graph")
+    p.add_argument("-o", "--output", help="output file, '-' for standard output "
+                                          "(default: EXAMPLE.<ext>)")
+    p.set_defaults(func=cmd_graph)
+
+    p = sub.add_parser("steady", parents=[common], help="steady state of an EPANET network",
+                       description="Solve an EPANET .inp network at steady state; write JSON.")
+    p.add_argument("inp", help="EPANET .inp file")
+    p.add_argument("--json", help="JSON output (default: NET.json)")
+    p.set_defaults(func=cmd_steady)
+
+    p = sub.add_parser("discover", parents=[common], help="discover missing effects from data",
+                       description="Calibrate a system against measured data and rank the "
+                                   "candidate effects; write a JSON report and a plot.")
+    p.add_argument("system", help="system or example name")
+    p.add_argument("data", help="CSV of measurements, time_s column first")
+    p.add_argument("--json", help="JSON report (default: DATA_report.json)")
+    p.add_argument("--plot", help="PNG report (default: DATA_report.png)")
+    p.add_argument("--map", action="extend", nargs="+", default=[], metavar="COLUMN=VARIABLE",
+                   help="map a data column to a variable path (repeatable)")
+    p.set_defaults(func=cmd_discover)
+    return parser
+
+
+# -- simulate ---------------------------------------------------------------------
+def cmd_simulate(args):
+    from .io.examples import example_name, load_example
+    module = load_example(args.example)
+    name = example_name(args.example)
+    csv_path = args.csv or f"{name}.csv"
+    png_path = args.plot or f"{name}.png"
+    kw = {}
+    if args.t_end is not None:
+        if not args.t_end > 0:
+            raise InputError(f"--t-end must be positive, got {args.t_end}")
+        if not _accepts(module.run, "t_end"):
+            raise InputError(f"example {name!r}: run() takes no t_end, so --t-end cannot be used",
+                             hint="give the example's run() a t_end keyword, or drop --t-end")
+        kw["t_end"] = args.t_end
+    res = module.run(**kw)
+    df = module.table(res) if callable(getattr(module, "table", None)) else \
+        res.to_dataframe().reset_index()
+    df.to_csv(csv_path, index=False)
+    print(f"wrote {csv_path} ({len(df)} rows, {len(df.columns)} columns)")
+    import matplotlib
+    matplotlib.use("Agg")  # a command line has no display
+    if callable(getattr(module, "plot", None)):
+        module.plot(res, png_path)
+    else:
+        _default_plot(res, png_path)
+    print(f"wrote {png_path}")
+    wall = res.stats.get("wall_s")
+    if wall is not None:
+        print(f"simulated {res.t[0]:g} to {res.t[-1]:g} s in {wall:.3g} s wall time "
+              f"({len(res.t)} output points, {res.stats.get('events', 0)} events)")
+    return 0
+
+
+def _accepts(func, name):
+    try:
+        params = inspect.signature(func).parameters.values()
+    except (TypeError, ValueError):
+        return True
+    return any(p.name == name or p.kind is p.VAR_KEYWORD for p in params)
+
+
+def _default_plot(res, path):
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4))
+    states = [p for p in res.paths if p.startswith("der(")]
+    res.plot(*[s[4:-1] for s in states][:8], ax=ax)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# -- check ------------------------------------------------------------------------
+def _structured(spec):
+    """(name, StructuredDAE) of an example: built, flattened, analysed, compiled."""
+    from . import build
+    from .components import Component
+    from .io.examples import example_name, load_example
+    module = load_example(spec)
+    system = module.build()
+    if not isinstance(system, Component):
+        raise InputError(f"example {spec!r}: build() returned {type(system).__name__}, "
+                         "not a Component", hint="build() returns the system to simulate")
+    return example_name(spec), build(system).sdae
+
+
+def cmd_check(args):
+    _name, sdae = _structured(args.example)
+    print(check_report(sdae))
+    return 0
+
+
+def check_report(sdae):
+    """The text ``benchtwin check`` prints for a :class:`StructuredDAE`."""
+    st = sdae.stats
+    sizes = [len(b.equations) for b in sdae.blocks]
+    loops = [n for n in sizes if n > 1]
+    lines = [f"system {sdae.name}: structure",
+             f"  equations (flat):          {st.get('equations', len(sdae.flat.equations))}",
+             f"  variables (flat):          {st.get('variables', len(sdae.flat.variables))}",
+             f"  aliases eliminated:        {st.get('aliases', 0)}",
+             f"  solved symbolically:       {st.get('solved_symbolically', 0)}",
+             f"  states:                    {len(sdae.x)}",
+             f"  algebraic:                 {len(sdae.z)}",
+             f"  dummy derivatives:         {st.get('dummy_derivatives', 0)}",
+             f"  parameters:                {sdae.n_parameters}",
+             f"  inputs:                    {len(sdae.u)}",
+             f"  events:                    {len(sdae.events)}",
+             f"  BLT blocks:                {len(sizes)} ({sizes.count(1)} scalar, "
+             f"{len(loops)} algebraic loops; largest {max(sizes, default=0)})"]
+    if loops:
+        lines.append(f"  loop sizes:                {', '.join(map(str, sorted(loops, reverse=True)))}")
+    lines.append(f"  solver:                    {'IDAS (DAE)' if sdae.z else 'CVODES (ODE)'}")
+    lines.append("")
+    lines.append("states:" if sdae.x else "states: none")
+    for path, start in zip(sdae.x_paths, sdae.x_start):
+        lines.append(f"  {path} [{sdae.units.get(path, '')}], start {start:g}")
+    red = st.get("index_reduction")
+    lines.append("")
+    if red:
+        lines.append("index reduction:")
+        lines.extend("  " + s for s in _report_lines(red))
+    else:
+        lines.append("index reduction: none needed (index <= 1)")
+    lines.append("")
+    params = sdae.parameter_decls
+    lines.append("parameters:" if params else "parameters: none")
+    for p in params:
+        desc = f"  ({p.description})" if p.description else ""
+        lines.append(f"  {p.path} = {p.value:g} {p.unit}{desc}")
+    discretes = sdae.p_paths[sdae.n_parameters:]
+    if discretes:
+        lines.append("discrete variables:")
+        for path, v in zip(discretes, sdae.p_values[sdae.n_parameters:]):
+            lines.append(f"  {path} = {v:g}")
+    lines.append("inputs:" if sdae.u_paths else "inputs: none")
+    for path, start in zip(sdae.u_paths, sdae.u_start):
+        unit = next((i.unit for i in sdae.flat.inputs if i.path == path), "")
+        lines.append(f"  {path} [{unit}], default {start:g}")
+    return "\n".join(lines)
+
+
+def _report_lines(report):
+    if isinstance(report, str):
+        return report.splitlines()
+    if isinstance(report, dict):
+        out = []
+        for k, v in report.items():
+            if isinstance(v, (list, tuple)):
+                out.append(f"{k}: " + (", ".join(map(str, v)) if v else "none"))
+            else:
+                out.append(f"{k}: {v}")
+        return out
+    if isinstance(report, (list, tuple)):
+        return [str(x) for x in report]
+    return [str(report)]
+
+
+# -- graph ------------------------------------------------------------------------
+def cmd_graph(args):
+    name, sdae = _structured(args.example)
+    out = args.output or f"{name}.{GRAPH_EXT[args.format]}"
+    if args.format in ("latex", "markdown"):
+        from .io.latex import latex_document, markdown_document
+        text = latex_document(sdae) if args.format == "latex" else markdown_document(sdae)
+        _write_text(out, text)
+    else:
+        from .io.graph import component_graph, equation_graph, write_graph
+        g = equation_graph(sdae) if args.graph == "equations" else component_graph(sdae)
+        write_graph(g, out, args.format)
+        if out != "-":
+            print(f"wrote {out} ({args.graph} graph: {g.number_of_nodes()} nodes, "
+                  f"{g.number_of_edges()} edges)")
+        return 0
+    if out != "-":
+        print(f"wrote {out} ({args.format}, {len(sdae.flat.equations)} equations)")
+    return 0
+
+
+def _write_text(path, text):
+    if path == "-":
+        sys.stdout.write(text)
+        return
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(text)
+
+
+# -- delegated commands -----------------------------------------------------------
+def cmd_steady(args):
+    if not os.path.isfile(args.inp):
+        from .errors import DataFileError
+        raise DataFileError("no such network file", path=args.inp,
+                            hint="give the path of an EPANET .inp file")
+    from .io.epanet import steady_json  # lazy: wntr and the EPANET reader load only here
+    out = args.json or os.path.splitext(os.path.basename(args.inp))[0] + ".json"
+    steady_json(args.inp, out)
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_discover(args):
+    mapping = {}
+    for item in args.map:
+        col, sep, var = item.partition("=")
+        if not sep or not col.strip() or not var.strip():
+            raise InputError(f"--map {item!r} is not COLUMN=VARIABLE",
+                             hint="write --map T_out_K=radiator.T")
+        mapping[col.strip()] = var.strip()
+    stem = os.path.splitext(os.path.basename(args.data))[0]
+    json_path = args.json or f"{stem}_report.json"
+    plot_path = args.plot or f"{stem}_report.png"
+    from .discovery import discover_cli  # lazy: calibration machinery loads only here
+    discover_cli(args.system, args.data, json_path, plot_path, mapping)
+    print(f"wrote {json_path} and {plot_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

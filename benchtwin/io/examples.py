@@ -1,0 +1,127 @@
+"""Find and load an example module: a bundled name or a path to a ``.py`` file.
+
+An example follows the convention of ``examples/__init__.py``: ``build()``
+returns the system, ``run(**kw)`` the study's :class:`~benchtwin.solver.Result`,
+``table(res)`` (optional) the published columns, ``plot(res, path)`` the figure.
+"""
+
+import difflib
+import importlib
+import importlib.util
+import os
+import pkgutil
+import sys
+
+from ..errors import DataFileError, InputError
+
+#: what every example must define
+REQUIRED = ("build", "run")
+
+
+def bundled_examples():
+    """Names of the examples shipped as ``benchtwin.examples.NAME``, sorted.
+
+    Examples
+    --------
+    >>> "thermal_rc" in bundled_examples()
+    True
+    """
+    import benchtwin.examples as pkg
+    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__)
+                  if not m.name.startswith("_"))
+
+
+def example_name(spec):
+    """Short name of an example spec: the module name or the file's stem.
+
+    Examples
+    --------
+    >>> example_name("thermal_rc"), example_name("models/my_loop.py")
+    ('thermal_rc', 'my_loop')
+    """
+    if _is_path(spec):
+        return os.path.splitext(os.path.basename(spec))[0]
+    return spec
+
+
+def load_example(spec):
+    """Import an example module.
+
+    Parameters
+    ----------
+    spec : str
+        A bundled example name (``"thermal_rc"`` loads
+        ``benchtwin.examples.thermal_rc``) or a path to a ``.py`` file that
+        follows the example convention.
+
+    Returns
+    -------
+    module
+
+    Raises
+    ------
+    InputError
+        No bundled example of that name (the message lists them), or the
+        module lacks ``build``/``run``.
+    DataFileError
+        The file does not exist or cannot be imported (names file and line).
+    """
+    if _is_path(spec):
+        module = _load_file(spec)
+    else:
+        module = _load_bundled(spec)
+    missing = [f for f in REQUIRED if not callable(getattr(module, f, None))]
+    if missing:
+        raise InputError(
+            f"example {spec!r} does not define {' and '.join(f + '()' for f in missing)}",
+            hint="an example module defines build() -> Component and run(**kw) -> Result "
+                 "(see benchtwin/examples/__init__.py)")
+    return module
+
+
+def _is_path(spec):
+    return spec.endswith(".py") or os.sep in spec or (os.altsep or os.sep) in spec
+
+
+def _load_bundled(name):
+    if not name.isidentifier():
+        raise _unknown(name)
+    modname = f"benchtwin.examples.{name}"
+    try:
+        return importlib.import_module(modname)
+    except ModuleNotFoundError as exc:
+        # only a missing example is "unknown"; a missing dependency inside it is not
+        if exc.name == modname:
+            raise _unknown(name) from None
+        raise
+
+
+def _unknown(name):
+    names = bundled_examples()
+    close = difflib.get_close_matches(name, names, n=3)
+    hint = (f"did you mean {' or '.join(close)}? " if close else "") + \
+        "give a bundled name or the path of a .py file that follows the example convention"
+    return InputError(f"no example named {name!r}; bundled examples: {', '.join(names)}",
+                      hint=hint)
+
+
+def _load_file(path):
+    if not os.path.isfile(path):
+        raise DataFileError("no such example file", path=path,
+                            hint="check the path; bundled examples are given by name")
+    stem = example_name(path)
+    modname = f"benchtwin_user_example_{stem}"
+    spec = importlib.util.spec_from_file_location(modname, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = module  # dataclasses and pickling look the module up
+    try:
+        spec.loader.exec_module(module)
+    except SyntaxError as exc:
+        del sys.modules[modname]
+        raise DataFileError(f"syntax error: {exc.msg}", path=path, line=exc.lineno,
+                            hint="fix the example file") from None
+    except ImportError as exc:
+        del sys.modules[modname]
+        raise DataFileError(f"cannot import the example: {exc}", path=path,
+                            hint="install what it imports, or fix the import") from None
+    return module

@@ -1,0 +1,406 @@
+"""Equations as mathematics: CasADi SX to sympy, printed as LaTeX or Markdown.
+
+:func:`to_sympy` walks the SX expression graph (``is_symbolic``,
+``is_constant``, ``op()``, ``dep(i)``) and builds the sympy expression,
+each shared subexpression once. A symbol becomes a sympy ``Symbol`` named
+by its path (``mass.T``, ``der(mass.T)``; an external input ``u:path``;
+time ``time``), and :func:`latex_name` gives its printed form
+(``T_{\\mathrm{mass}}``, ``\\dot{T}_{\\mathrm{mass}}``).
+
+:func:`latex_document` and :func:`markdown_document` print the flat
+equations of a system grouped by the component (or connection set) that
+wrote them, then the reduced system that is integrated.
+"""
+
+import math
+
+import casadi as ca
+import sympy as sp
+from sympy.core.relational import Relational
+from sympy.logic.boolalg import BooleanAtom, BooleanFunction
+
+from ..components.variables import DerivativeOf, lookup, time
+
+#: sympy values that are truth values (a sympy Symbol is also a Boolean, so not that)
+_LOGICAL = (Relational, BooleanFunction, BooleanAtom)
+
+GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota",
+         "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon",
+         "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi",
+         "Sigma", "Phi", "Psi", "Omega"}
+
+TIME = sp.Symbol("time")
+
+
+# -- SX -> sympy ------------------------------------------------------------------
+def symbol_path(sym):
+    """The name a scalar SX symbol gets in sympy: its path.
+
+    Variables and parameters give their path (``mass.T``), derivatives
+    ``der(mass.T)``, external inputs keep ``u:path`` (so the input and the
+    signal variable it drives stay distinct), time is ``time``; a symbol
+    benchtwin did not declare keeps its CasADi name.
+    """
+    if sym.is_symbolic() and ca.is_equal(sym, time):
+        return "time"
+    decl = lookup(sym)
+    if decl is None:
+        return sym.name()
+    if isinstance(decl, DerivativeOf):
+        p = decl.of.path or decl.of.name
+        return f"der({p})" if decl.order == 1 else f"der{decl.order}({p})"
+    return decl.path or decl.name
+
+
+def to_sympy(expr, symbol=None):
+    """Convert a scalar CasADi SX expression to a sympy expression.
+
+    Parameters
+    ----------
+    expr : SX (1x1) or number
+    symbol : callable SX -> sympy.Symbol, optional
+        How to name symbols (default ``Symbol(symbol_path(s))``).
+
+    Returns
+    -------
+    sympy.Expr (or a sympy Boolean for a comparison)
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    >>> to_sympy(ca.sqrt(x) * ca.exp(-y) + ca.fmax(x, 2))
+    sqrt(x)*exp(-y) + Max(2, x)
+    """
+    expr = ca.SX(expr)
+    if expr.numel() != 1:
+        raise ValueError(f"to_sympy takes a scalar expression, got {expr.shape}")
+    symbol = symbol or (lambda s: sp.Symbol(symbol_path(s)))
+    memo = {}
+    # iterative post-order walk: deep sums (a network's node balance) exceed Python's
+    # recursion limit
+    stack = [(expr, False)]
+    while stack:
+        e, ready = stack.pop()
+        h = e.element_hash()
+        if h in memo:
+            continue
+        if e.is_symbolic():
+            memo[h] = symbol(e)
+            continue
+        if e.is_constant():
+            memo[h] = _number(float(e))
+            continue
+        deps = [e.dep(i) for i in range(e.n_dep())]
+        if not ready:
+            stack.append((e, True))
+            stack.extend((d, False) for d in deps if d.element_hash() not in memo)
+            continue
+        memo[h] = _apply(e.op(), [memo[d.element_hash()] for d in deps])
+    return memo[expr.element_hash()]
+
+
+def _number(v):
+    if math.isnan(v):
+        return sp.nan
+    if math.isinf(v):
+        return sp.oo if v > 0 else -sp.oo
+    if v == int(v) and abs(v) < 1e15:
+        return sp.Integer(int(v))
+    return sp.Float(v)
+
+
+def _num(v):
+    """A comparison used as a number is 1 where it holds, else 0."""
+    return sp.Piecewise((1, v), (0, True)) if isinstance(v, _LOGICAL) else v
+
+
+def _bool(v):
+    """A number used as a condition is true where it is non-zero."""
+    return v if isinstance(v, _LOGICAL) else sp.Ne(v, 0)
+
+
+_UNARY = {
+    ca.OP_NEG: lambda a: -a, ca.OP_EXP: sp.exp, ca.OP_LOG: sp.log, ca.OP_SQRT: sp.sqrt,
+    ca.OP_SQ: lambda a: a ** 2, ca.OP_TWICE: lambda a: 2 * a, ca.OP_INV: lambda a: 1 / a,
+    ca.OP_SIN: sp.sin, ca.OP_COS: sp.cos, ca.OP_TAN: sp.tan, ca.OP_ASIN: sp.asin,
+    ca.OP_ACOS: sp.acos, ca.OP_ATAN: sp.atan, ca.OP_SINH: sp.sinh, ca.OP_COSH: sp.cosh,
+    ca.OP_TANH: sp.tanh, ca.OP_ASINH: sp.asinh, ca.OP_ACOSH: sp.acosh, ca.OP_ATANH: sp.atanh,
+    ca.OP_FABS: sp.Abs, ca.OP_SIGN: sp.sign, ca.OP_FLOOR: sp.floor, ca.OP_CEIL: sp.ceiling,
+    ca.OP_ERF: sp.erf, ca.OP_ERFINV: sp.erfinv, ca.OP_LOG1P: lambda a: sp.log(1 + a),
+    ca.OP_EXPM1: lambda a: sp.exp(a) - 1, ca.OP_ASSIGN: lambda a: a,
+}
+_BINARY = {
+    ca.OP_SUB: lambda a, b: a - b, ca.OP_MUL: lambda a, b: a * b,
+    ca.OP_DIV: lambda a, b: a / b, ca.OP_POW: lambda a, b: a ** b,
+    ca.OP_CONSTPOW: lambda a, b: a ** b, ca.OP_FMIN: sp.Min, ca.OP_FMAX: sp.Max,
+    ca.OP_ATAN2: sp.atan2, ca.OP_HYPOT: lambda a, b: sp.sqrt(a ** 2 + b ** 2),
+    # C fmod truncates towards zero: a - b trunc(a/b)
+    ca.OP_FMOD: lambda a, b: a - b * sp.sign(a / b) * sp.floor(sp.Abs(a / b)),
+    ca.OP_REMAINDER: lambda a, b: a - b * sp.Function("round")(a / b),
+    ca.OP_COPYSIGN: lambda a, b: sp.Abs(a) * sp.sign(b),
+}
+_COMPARE = {ca.OP_LT: sp.Lt, ca.OP_LE: sp.Le, ca.OP_EQ: sp.Eq, ca.OP_NE: sp.Ne}
+
+
+def _apply(op, args):
+    if op == ca.OP_ADD:
+        return _add(*args)
+    if op in _UNARY:
+        return _UNARY[op](_num(args[0]))
+    if op in _BINARY:
+        return _BINARY[op](_num(args[0]), _num(args[1]))
+    if op in _COMPARE:
+        return _COMPARE[op](_num(args[0]), _num(args[1]))
+    if op == ca.OP_NOT:
+        return sp.Not(_bool(args[0]))
+    if op == ca.OP_AND:
+        return sp.And(_bool(args[0]), _bool(args[1]))
+    if op == ca.OP_OR:
+        return sp.Or(_bool(args[0]), _bool(args[1]))
+    if op == ca.OP_IF_ELSE_ZERO:
+        return sp.Piecewise((_num(args[1]), _bool(args[0])), (0, True))
+    # an operation this printer does not know: keep it visible, never drop it
+    return sp.Function(f"casadi_op{op}")(*[_num(a) for a in args])
+
+
+def _add(a, b):
+    # casadi.if_else(c, x, y) is stored as (c ? x : 0) + (!c ? y : 0)
+    if isinstance(a, sp.Piecewise) and isinstance(b, sp.Piecewise) \
+            and len(a.args) == len(b.args) == 2 and a.args[1] == (0, True) \
+            and b.args[1] == (0, True) and b.args[0][1] == sp.Not(a.args[0][1]):
+        return sp.Piecewise((a.args[0][0], a.args[0][1]), (b.args[0][0], True))
+    return _num(a) + _num(b)
+
+
+def equation_sympy(residual, symbol=None):
+    """The equation ``0 = residual`` as ``sympy.Eq(lhs, rhs)``.
+
+    A residual ``lhs - rhs`` (how ``lhs == rhs`` is stored) is split back
+    into its two sides; any other residual gives ``residual = 0``.
+    """
+    r = ca.SX(residual)
+    if r.numel() == 1 and not r.is_symbolic() and not r.is_constant() \
+            and r.op() == ca.OP_SUB:
+        lhs, rhs = to_sympy(r.dep(0), symbol), to_sympy(r.dep(1), symbol)
+    else:
+        lhs, rhs = to_sympy(r, symbol), sp.Integer(0)
+    return sp.Eq(lhs, rhs, evaluate=False)
+
+
+# -- printing names ---------------------------------------------------------------
+def latex_name(path):
+    """LaTeX for a variable path.
+
+    The last name of the path is the symbol, its first ``_`` part the base
+    and the rest a subscript; the component path follows in the subscript.
+    ``der()`` puts a dot on the base (two for a second derivative).
+
+    Examples
+    --------
+    >>> latex_name("der(mass.T)")
+    '\\\\dot{T}_{\\\\mathrm{mass}}'
+    >>> latex_name("wall.port_a.Q_flow")
+    'Q_{\\\\mathrm{flow},\\\\,\\\\mathrm{wall.port\\\\_a}}'
+    >>> latex_name("shaft.tau")
+    '\\\\tau_{\\\\mathrm{shaft}}'
+    """
+    if path == "time":
+        return "t"
+    accent, inner, is_input = None, path, False
+    if path.startswith("u:"):
+        inner, is_input = path[2:], True
+    for prefix, acc in (("der(", r"\dot"), ("der2(", r"\ddot")):
+        if inner.startswith(prefix) and inner.endswith(")"):
+            accent, inner = acc, inner[len(prefix):-1]
+    order = None
+    if accent is None and inner.startswith("der") and "(" in inner and inner.endswith(")"):
+        order, inner = inner[3:inner.index("(")], inner[inner.index("(") + 1:-1]
+    comp, _, name = inner.rpartition(".")
+    base, _, sub = name.partition("_")
+    base_tex = "\\" + base if base in GREEK else (base if len(base) == 1 else
+                                                   r"\mathit{" + _escape(base) + "}")
+    if accent:
+        base_tex = f"{accent}{{{base_tex}}}"
+    subs = []
+    if sub:
+        subs.append(r"\mathrm{" + _escape(sub) + "}")
+    if comp:
+        subs.append(r"\mathrm{" + _escape(comp) + "}")
+    out = base_tex + ("_{" + r",\,".join(subs) + "}" if subs else "")
+    if order:
+        out = f"{{{out}}}^{{({order})}}"
+    if is_input:
+        out = f"{{{out}}}^{{\\mathrm{{in}}}}"
+    return out
+
+
+def _escape(text):
+    for ch, rep in (("\\", r"\textbackslash{}"), ("_", r"\_"), ("&", r"\&"), ("%", r"\%"),
+                    ("#", r"\#"), ("$", r"\$"), ("{", r"\{"), ("}", r"\}")):
+        text = text.replace(ch, rep)
+    return text
+
+
+def to_latex(expr):
+    """LaTeX of a sympy expression or equation, with readable variable names."""
+    names = {s: latex_name(s.name) for s in expr.free_symbols}
+    return sp.latex(expr, symbol_names=names)
+
+
+def equation_sides(residual):
+    """LaTeX of the two sides ``(lhs, rhs)`` of the residual ``0 = lhs - rhs``."""
+    e = equation_sympy(residual)
+    return to_latex(e.lhs), to_latex(e.rhs)
+
+
+def equation_latex(residual):
+    """``lhs = rhs`` in LaTeX for the residual ``0 = lhs - rhs``.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    >>> equation_latex(2 * x - ca.sin(y))
+    '2 x = \\\\sin{\\\\left(y \\\\right)}'
+    """
+    lhs, rhs = equation_sides(residual)
+    return f"{lhs} = {rhs}"
+
+
+# -- documents --------------------------------------------------------------------
+def equation_groups(flat):
+    """Flat equations grouped for printing.
+
+    Returns
+    -------
+    list of (heading, component or None, list of FlatEquation)
+        One group per component that writes equations (with the equations
+        of its unconnected ports), in tree order, then one per connection
+        set (and external input).
+    """
+    by_comp = {c.label: (c, []) for c in flat.components}
+    port_owner = {p.path: p.owner.label for cs in flat.sets for p in cs.ports}
+    connections = {}
+    for e in flat.equations:
+        if e.kind == "component" and e.origin in by_comp:
+            by_comp[e.origin][1].append(e)
+        elif e.kind == "default" and port_owner.get(e.origin) in by_comp:
+            by_comp[port_owner[e.origin]][1].append(e)
+        else:
+            connections.setdefault(e.origin, []).append(e)
+    groups = [(f"{label} ({type(c).__name__})", c, eqs)
+              for label, (c, eqs) in by_comp.items() if eqs]
+    groups += [(origin, None, eqs) for origin, eqs in connections.items()]
+    return groups
+
+
+def _reduced(sdae):
+    """(lhs LaTeX, rhs LaTeX) of the integrated system: x' = f, 0 = g."""
+    rows = []
+    for path, f in zip(sdae.x_paths, sdae.ode):
+        rows.append((latex_name(f"der({path})"), to_latex(to_sympy(f))))
+    for g in sdae.alg:
+        rows.append(("0", to_latex(to_sympy(g))))
+    return rows
+
+
+def _symbols_table(flat, sdae):
+    rows = []
+    states = set(sdae.x_paths) if sdae is not None else set()
+    for v in flat.variables:
+        role = "state" if v.path in states else "variable"
+        rows.append((latex_name(v.path), v.path, v.unit, role, v.description or ""))
+    for p in flat.parameters:
+        rows.append((latex_name(p.path), p.path, p.unit, f"parameter = {p.value:g}",
+                     p.description or ""))
+    for d in flat.discretes:
+        rows.append((latex_name(d.path), d.path, d.unit, "discrete", d.description or ""))
+    for i in flat.inputs:
+        rows.append((latex_name("u:" + i.path), i.path, i.unit, "input", ""))
+    return rows
+
+
+def _split(model):
+    flat = getattr(model, "flat", None)
+    if flat is None:
+        return model, None
+    return flat, model
+
+
+def markdown_document(model):
+    """Markdown (with ``$$`` math) of a system's equations, one section per component.
+
+    Parameters
+    ----------
+    model : StructuredDAE or FlatModel
+        A StructuredDAE also prints the reduced system that is integrated.
+
+    Returns
+    -------
+    str
+    """
+    flat, sdae = _split(model)
+    out = [f"# {flat.name}: equations", ""]
+    n_eq, n_var = len(flat.equations), len(flat.variables)
+    out.append(f"{n_eq} flat equations in {n_var} unknowns, {len(flat.parameters)} parameters, "
+               f"{len(flat.inputs)} inputs.")
+    out.append("")
+    for heading, _comp, eqs in equation_groups(flat):
+        out += [f"## {heading}", ""]
+        for e in eqs:
+            if e.label:
+                out.append(f"*{e.label}*")
+                out.append("")
+            out += ["$$", equation_latex(e.residual), "$$", ""]
+    if sdae is not None:
+        st = sdae.stats
+        out += ["## Reduced system (integrated)", "",
+                f"{st.get('aliases', 0)} aliases eliminated, "
+                f"{st.get('solved_symbolically', 0)} unknowns solved symbolically; "
+                f"{len(sdae.x)} states, {len(sdae.z)} algebraic unknowns.", ""]
+        for lhs, rhs in _reduced(sdae):
+            out += ["$$", f"{lhs} = {rhs}", "$$", ""]
+    out += ["## Symbols", "", "| symbol | path | unit | role | description |",
+            "| --- | --- | --- | --- | --- |"]
+    for tex, path, unit, role, desc in _symbols_table(flat, sdae):
+        out.append(f"| ${tex}$ | `{path}` | {unit} | {role} | {desc.replace('|', '/')} |")
+    return "\n".join(out) + "\n"
+
+
+def latex_document(model, standalone=True):
+    """A LaTeX document (or, with ``standalone=False``, a body) of the equations.
+
+    Parameters
+    ----------
+    model : StructuredDAE or FlatModel
+    standalone : bool
+        Wrap in ``\\documentclass{article}`` with amsmath.
+
+    Returns
+    -------
+    str
+    """
+    flat, sdae = _split(model)
+    out = [r"\section*{" + _escape(flat.name) + ": equations}"]
+    for heading, _comp, eqs in equation_groups(flat):
+        out.append(r"\subsection*{" + _escape(heading) + "}")
+        out.append(r"\begin{align*}")
+        lines = []
+        for e in eqs:
+            lhs, rhs = equation_sides(e.residual)
+            tex = f"{lhs} &= {rhs}"
+            tag = r" \tag*{" + _escape(e.label) + "}" if e.label else ""
+            lines.append(tex + tag)
+        out.append(" \\\\\n".join(lines))
+        out.append(r"\end{align*}")
+    if sdae is not None and (sdae.x or sdae.alg):
+        out.append(r"\subsection*{Reduced system (integrated)}")
+        out.append(r"\begin{align*}")
+        out.append(" \\\\\n".join(f"{lhs} &= {rhs}" for lhs, rhs in _reduced(sdae)))
+        out.append(r"\end{align*}")
+    body = "\n".join(out) + "\n"
+    if not standalone:
+        return body
+    return ("\\documentclass{article}\n\\usepackage{amsmath}\n\\begin{document}\n"
+            + body + "\\end{document}\n")
