@@ -29,6 +29,11 @@ class NonlinearSolver:
         self.J = ca.Function("J", [zeta, q], [jac])
         self.newton = ca.rootfinder("newton", "newton", self.G, {
             "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False})
+        # full Newton steps: the line search can stall on Q|Q| networks far from a
+        # root (a step that first raises the residual, then converges quadratically)
+        self.newton_full = ca.rootfinder("newton_full", "newton", self.G, {
+            "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False,
+            "line_search": False})
         self._ls = None
         self._q, self._zeta, self._g = q, zeta, gs
 
@@ -52,6 +57,11 @@ class NonlinearSolver:
         zeta = self._try_newton(zeta0, q)
         res = self._norm(zeta, q) if zeta is not None else np.inf
         if not res < tol:
+            z_full = self._try_newton(zeta0, q, self.newton_full)
+            res_full = self._norm(z_full, q) if z_full is not None else np.inf
+            if res_full < res:
+                zeta, res = z_full, res_full
+        if not res < tol:
             method = "least-squares + newton"
             sol = self._least_squares()(x0=zeta0, p=q)
             zeta_ls = np.array(sol["x"]).ravel()
@@ -61,9 +71,9 @@ class NonlinearSolver:
             res = self._norm(zeta, q)
         return zeta * self.scale, res, method
 
-    def _try_newton(self, zeta0, q):
+    def _try_newton(self, zeta0, q, newton=None):
         try:
-            z = np.array(self.newton(zeta0, q)).ravel()
+            z = np.array((newton or self.newton)(zeta0, q)).ravel()
         except RuntimeError:
             return None
         return z if np.all(np.isfinite(z)) else None

@@ -1,0 +1,148 @@
+"""Thermofluid bases (port bookkeeping) and the laws they share, as functions.
+
+Connector: ``THERMOFLUID`` with pressure ``p`` (Pa, potential), mass flow
+``m_flow`` (kg/s, flow, positive *into* the component) and the stream
+``h_outflow`` (J/kg, the specific enthalpy of fluid leaving through the
+port). ``instream(port.h_outflow)`` is the enthalpy arriving there.
+
+Junctions: a connection of three or more ports is an ideal, volume-less
+junction (one pressure, flows summing to zero, flow-weighted mixing of the
+streams that enter it). A junction holding coolant is a
+:class:`~benchtwin.library.thermofluid.junctions.MixingVolume`.
+
+Zero and reverse flow: every law here is smooth through ``m_flow = 0``.
+Quadratic losses use ``Q sqrt(Q^2 + Q_small^2)`` instead of ``Q |Q|`` (so
+the Jacobian never vanishes), and upwinding uses a smooth ``max(m, 0)``.
+"""
+
+import casadi as ca
+
+from ...components import THERMAL, THERMOFLUID, Component, der
+
+#: default regularization flows: far below any flow of a real circuit
+M_FLOW_SMALL = 1e-6   # kg/s, width of the smooth upwind switch
+V_FLOW_SMALL = 1e-6   # m3/s, below it quadratic losses turn linear
+
+
+def smooth_abs(x, eps):
+    """``|x|`` rounded over ``|x| < eps``: ``sqrt(x^2 + eps^2)``."""
+    return ca.sqrt(x * x + eps * eps)
+
+
+def positive_part(m, eps=M_FLOW_SMALL):
+    """Smooth ``max(m, 0)``: ``(m + sqrt(m^2 + eps^2)) / 2``; error below ``eps^2 / (4 |m|)``."""
+    return 0.5 * (m + smooth_abs(m, eps))
+
+
+def quadratic_loss(K, Q, Q_small=V_FLOW_SMALL):
+    """``K Q |Q|`` (Pa, with ``K`` in Pa s2/m6 and ``Q`` in m3/s), linear below ``Q_small``."""
+    return K * Q * smooth_abs(Q, Q_small)
+
+
+def upstream_mix(m_flow, h_in_a, h_in_b, eps=M_FLOW_SMALL):
+    """Enthalpy of the fluid entering a two-port: ``h_in_a`` if ``m_flow > 0`` else ``h_in_b``.
+
+    The switch is smooth (weights ``max(m, 0)`` and ``max(-m, 0)``); at zero
+    flow it returns the mean of both.
+    """
+    wa, wb = positive_part(m_flow, eps), positive_part(-m_flow, eps)
+    return (wa * h_in_a + wb * h_in_b) / (wa + wb)
+
+
+def volume_energy_balance(medium, M, T, inflows, Q_flow=0.0):
+    """``M cp der(T)`` of a well-mixed, incompressible volume (W).
+
+    Parameters
+    ----------
+    medium : Medium
+    M : SX, kg, coolant mass of the volume
+    T : SX, K, its temperature (also the temperature of what leaves it)
+    inflows : list of (m_flow, h_in)
+        Port flows (kg/s, positive in) and the enthalpy arriving there.
+        With mass conserved, ``d(M h)/dt = sum m_i h_i`` becomes
+        ``M der(h) = sum max(m_i, 0) (h_in_i - h)``: only entering fluid
+        changes the mixed state, and a stopped flow contributes nothing.
+    Q_flow : SX, W, heat flow into the coolant
+
+    Returns
+    -------
+    SX, the right-hand side ``M cp der(T)`` must equal.
+    """
+    h = medium.h(T)
+    total = Q_flow
+    for m, h_in in inflows:
+        total = total + positive_part(m) * (h_in - h)
+    return total
+
+
+class PartialTwoPort(Component):
+    """Two ports, one mass flow through: ``m_flow = port_a.m_flow = -port_b.m_flow``.
+
+    Variables: ``m_flow`` (kg/s, positive from a to b), ``dp = p_a - p_b`` (Pa).
+    """
+
+    partial = True
+
+    def __init__(self, name, medium):
+        super().__init__(name)
+        self.medium = medium
+        self.port_a = self.port("port_a", THERMOFLUID, description="inlet for positive flow")
+        self.port_b = self.port("port_b", THERMOFLUID, description="outlet for positive flow")
+        self.m_flow = self.variable("m_flow", unit="kg/s", nominal=1.0,
+                                    description="mass flow from port_a to port_b")
+        self.dp = self.variable("dp", unit="Pa", nominal=1e4, description="p_a - p_b")
+
+    def equations(self):
+        return [
+            self.m_flow == self.port_a.m_flow,
+            # mass balance: nothing is stored
+            self.port_a.m_flow + self.port_b.m_flow == 0,
+            self.dp == self.port_a.p - self.port_b.p,
+        ]
+
+    def isenthalpic(self):
+        """Stream equations of a part holding no coolant: enthalpy passes through."""
+        return [self.port_a.h_outflow == self.instream(self.port_b.h_outflow),
+                self.port_b.h_outflow == self.instream(self.port_a.h_outflow)]
+
+    def inlet_h(self):
+        """Enthalpy of the fluid entering (smooth upwind of both ports)."""
+        return upstream_mix(self.m_flow, self.instream(self.port_a.h_outflow),
+                            self.instream(self.port_b.h_outflow))
+
+
+class PartialVolumeTwoPort(PartialTwoPort):
+    """A two-port holding a well-mixed coolant volume ``V`` at temperature ``T``.
+
+    Adds the state ``T`` (K), the parameter ``V`` (m3) and the stream
+    equations (fluid leaves at ``T`` through either port). A leaf writes the
+    momentum law and calls :meth:`energy_balance` with its heat flows.
+    """
+
+    partial = True
+
+    def __init__(self, name, medium, V, T_start):
+        super().__init__(name, medium)
+        self.V = self.parameter("V", V, unit="m3", min=1e-12, max=10.0,
+                                description="coolant volume")
+        self.T = self.variable("T", start=T_start, unit="K", nominal=300.0,
+                               description="coolant temperature (well mixed)")
+
+    def energy_balance(self, Q_flow=0.0):
+        """``rho V cp der(T) = sum max(m_i, 0) (h_in_i - h) + Q_flow``."""
+        md = self.medium
+        M = md.rho(self.T) * self.V
+        rhs = volume_energy_balance(md, M, self.T, [
+            (self.port_a.m_flow, self.instream(self.port_a.h_outflow)),
+            (self.port_b.m_flow, self.instream(self.port_b.h_outflow))], Q_flow)
+        return [
+            self.port_a.h_outflow == md.h(self.T),
+            self.port_b.h_outflow == md.h(self.T),
+            # energy balance
+            M * md.cp * der(self.T) == rhs,
+        ]
+
+
+def heat_port(component, name="heat_port"):
+    """Declare a THERMAL port through which heat flows into the coolant."""
+    return component.port(name, THERMAL, description="heat flow into the coolant")
