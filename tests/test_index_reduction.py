@@ -353,3 +353,91 @@ def test_second_derivative_gives_two_states():
     assert np.max(np.abs(res["osc.x"] - np.cos(2.0 * res.t))) < 100 * rtol
     rep = build(system).sdae.stats["index_reduction"]
     assert rep["differentiated"] == [] and rep["states"] == ["osc.x", "der(osc.x)"]
+
+
+# -- the structural pass against the textbook algorithm ----------------------------
+def _pantelides_textbook(rows, derivative):
+    """Pantelides' algorithm as in the 1988 paper: one augmenting path per equation.
+
+    Returns ``B``: ``B[e]`` is the equation that is d/dt of equation ``e``.
+    """
+    rows, A = [list(r) for r in rows], list(derivative)
+    B = [None] * len(rows)
+    assign = {}
+
+    def augment(i, ce, cv):
+        ce.add(i)
+        cand = [j for j in rows[i] if A[j] is None]
+        for j in cand:
+            if j not in assign:
+                assign[j] = i
+                return True
+        for j in cand:
+            if j not in cv:
+                cv.add(j)
+                if augment(assign[j], ce, cv):
+                    assign[j] = i
+                    return True
+        return False
+
+    for k in range(len(rows)):
+        i = k
+        while True:
+            ce, cv = set(), set()
+            if augment(i, ce, cv):
+                break
+            for j in sorted(cv):
+                A[j] = len(A)
+                A.append(None)
+            for e in sorted(ce):
+                B[e] = len(rows)
+                rows.append(sorted(set(rows[e]) | {A[j] for j in rows[e] if A[j] is not None}))
+                B.append(None)
+            for j in cv:
+                assign[A[j]] = B[assign.pop(j)]
+            i = B[i]
+    return B
+
+
+def _times(B, n):
+    out = []
+    for e in range(n):
+        t = 0
+        while B[e] is not None:
+            e, t = B[e], t + 1
+        out.append(t)
+    return out
+
+
+def _random_dae(rng, n):
+    """A random structurally well-posed DAE graph with n unknowns (some of them states)."""
+    from benchtwin.solver.matching import maximum_matching
+    while True:
+        n_states = int(rng.integers(1, n))
+        # variables 0..n-1, derivatives n..n+n_states-1 of the first n_states
+        derivative = [n + j if j < n_states else None for j in range(n)] + [None] * n_states
+        rows = []
+        for _ in range(n):
+            k = int(rng.integers(1, 4))
+            rows.append(sorted(set(rng.choice(n + n_states, size=k, replace=True).tolist())))
+        base = [sorted({j - n if j >= n else j for j in r}) for r in rows]
+        if len(maximum_matching(base, n)) == n:
+            return rows, derivative
+
+
+def test_pantelides_rounds_match_the_textbook_algorithm():
+    from benchtwin.solver.pantelides import pantelides
+    rng = np.random.default_rng(7)
+    seen_high_index = 0
+    for _ in range(300):
+        n = int(rng.integers(2, 9))
+        rows, derivative = _random_dae(rng, n)
+        r = pantelides(rows, derivative)
+        expected = _times(_pantelides_textbook(rows, derivative), n)
+        assert [r.times_differentiated(i) for i in range(n)] == expected, (rows, derivative)
+        # the result is perfectly matched on the highest equations and derivatives
+        top = [i for i in range(len(r.rows)) if r.eq_derivative[i] is None]
+        assert sorted(r.matching) == top
+        assert all(r.derivative[j] is None and j in r.rows[i] for i, j in r.matching.items())
+        seen_high_index += max(expected) > 0
+    assert seen_high_index > 30  # the sample exercises the differentiation, not only matching

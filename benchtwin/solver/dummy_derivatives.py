@@ -29,6 +29,7 @@ Comput. 14(3), 677-692. https://doi.org/10.1137/0914043
 import casadi as ca
 import networkx as nx
 import numpy as np
+import scipy.linalg
 
 from ..components.variables import lookup
 from ..errors import StructuralError
@@ -73,22 +74,21 @@ def select_columns(G, priority=None, tol=RANK_TOL):
     """
     G = np.array(G, dtype=float)
     m, n = G.shape
-    priority = list(priority) if priority is not None else [0] * n
-    norms = np.linalg.norm(G, axis=0)
-    floor = tol * (norms.max() if n else 0.0)
-    R = G.copy()
+    priority = np.asarray(priority if priority is not None else [0] * n)
+    floor = tol * (np.linalg.norm(G, axis=0).max() if n else 0.0)
     chosen = []
-    for tier in sorted(set(priority)):
-        cols = [c for c in range(n) if priority[c] == tier]
-        while len(chosen) < m and cols:
-            left = np.linalg.norm(R[:, cols], axis=0)
-            k = int(np.argmax(left))
-            if not left[k] > floor:
-                break
-            c = cols.pop(k)
-            q = R[:, c] / left[k]
-            R -= np.outer(q, q @ R)
-            chosen.append(c)
+    Q = np.zeros((m, 0))  # orthonormal basis of the chosen columns
+    for tier in np.unique(priority):
+        if len(chosen) == m:
+            break
+        cols = np.flatnonzero(priority == tier)
+        R = G[:, cols] - Q @ (Q.T @ G[:, cols])  # parts independent of the chosen columns
+        # column-pivoted QR (LAPACK geqp3) takes the largest remaining part first
+        _, r, piv = scipy.linalg.qr(R, mode="economic", pivoting=True)
+        d = np.abs(np.diag(r))
+        k = min(int(np.sum(d > floor)), m - len(chosen))
+        chosen += [int(cols[p]) for p in piv[:k]]
+        Q = np.linalg.qr(G[:, chosen])[0]
     return chosen
 
 

@@ -27,6 +27,7 @@ differential-algebraic equations using dummy derivatives. SIAM J. Sci.
 Comput. 14(3), 677-692. https://doi.org/10.1137/0914043
 """
 
+from collections import deque
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -85,11 +86,16 @@ def pantelides(rows, derivative, max_differentiations=MAX_DIFFERENTIATIONS):
 
     A variable is a candidate for matching only if it is a highest
     derivative (``derivative[j] is None``); a state ``x`` with ``der(x)``
-    in the system is known. Where an equation cannot be matched (no
-    augmenting path), the equations and variables visited by the failed
-    search form a structurally singular subset: each visited equation is
-    differentiated and each visited variable gets a derivative, and the
-    search restarts from the derivative of the unmatched equation.
+    in the system is known. The highest-differentiated equations are
+    matched to the candidates (Hopcroft-Karp). From every equation left
+    unmatched, the alternating paths reach a structurally singular subset
+    (one equation more than the candidates it uses, Pantelides' failed
+    augmenting path): each of its equations is differentiated and each of
+    its candidates gets a derivative. The matching is repeated on the new
+    highest equations until it is perfect. Taking all unmatched equations
+    at once, rather than one augmenting path each as in Pantelides' paper,
+    gives the same differentiations in a number of rounds equal to the
+    index minus one, each near-linear in the size of the system.
 
     Parameters
     ----------
@@ -132,99 +138,70 @@ def pantelides(rows, derivative, max_differentiations=MAX_DIFFERENTIATIONS):
     """
     rows = [list(r) for r in rows]
     derivative = list(derivative)
-    n_orig = len(rows)
-    eq_derivative = [None] * n_orig
-    eq_parent = [None] * n_orig
-    level = [0] * n_orig
-    is_top = lambda j: derivative[j] is None  # noqa: E731
-
-    # start from a maximum matching on the highest derivatives (Hopcroft-Karp)
-    cand_rows = [[j for j in r if is_top(j)] for r in rows]
-    start = maximum_matching(cand_rows, len(derivative))
-    assign = {j: i for i, j in start.items()}  # variable -> equation
-    stamp = [0] * len(derivative)
-    visit = 0
-    for k in range(n_orig):
-        if k in start:
-            continue
-        i = k
-        while True:
-            visit += 1
-            found, eqs, vars_ = _augment(i, rows, derivative, assign, stamp, visit)
-            if found:
-                break
-            if level[i] >= max_differentiations:
-                raise StructuralError(
-                    f"equation {k} still cannot be matched after {level[i]} differentiations",
-                    hint="the system is structurally singular; check the equations that "
-                         "constrain the same states")
-            # each visited variable gets a derivative, each visited equation is differentiated
-            for j in vars_:
-                derivative[j] = len(derivative)
-                derivative.append(None)
-                stamp.append(0)
-            for e in eqs:
-                new = len(rows)
-                rows.append(sorted(set(rows[e]) | {derivative[j] for j in rows[e]
-                                                   if derivative[j] is not None}))
-                eq_derivative[e] = new
-                eq_derivative.append(None)
-                eq_parent.append(e)
-                level.append(level[e] + 1)
-            for j in vars_:
-                assign[derivative[j]] = eq_derivative[assign.pop(j)]
-            i = eq_derivative[i]
-    matching = {i: j for j, i in assign.items()}
-    return PantelidesResult(rows, derivative, eq_derivative, eq_parent, matching)
+    eq_derivative = [None] * len(rows)
+    eq_parent = [None] * len(rows)
+    level = [0] * len(rows)
+    top = list(range(len(rows)))  # the highest-differentiated equations
+    while True:
+        cand = {i: [j for j in rows[i] if derivative[j] is None] for i in top}
+        matching = _match(top, cand)
+        unmatched = [i for i in top if i not in matching]
+        if not unmatched:
+            return PantelidesResult(rows, derivative, eq_derivative, eq_parent, matching)
+        eqs, vars_ = _alternating_reach(unmatched, cand, matching)
+        worst = max(eqs, key=lambda i: level[i])
+        if level[worst] >= max_differentiations:
+            raise StructuralError(
+                f"equation {worst} still cannot be matched after {level[worst]} "
+                "differentiations", hint="the system is structurally singular; check the "
+                "equations that constrain the same states")
+        for j in vars_:
+            derivative[j] = len(derivative)
+            derivative.append(None)
+        for e in eqs:
+            eq_derivative[e] = len(rows)
+            rows.append(sorted(set(rows[e]) | {derivative[j] for j in rows[e]
+                                               if derivative[j] is not None}))
+            eq_derivative.append(None)
+            eq_parent.append(e)
+            level.append(level[e] + 1)
+        top = [eq_derivative[i] if eq_derivative[i] is not None else i for i in top]
 
 
-def _augment(i, rows, derivative, assign, stamp, visit):
-    """Depth-first augmenting path from equation ``i`` over highest derivatives.
+def _match(top, cand):
+    """Maximum matching {equation: variable} of the equations ``top``."""
+    col = {}
+    for i in top:
+        for j in cand[i]:
+            col.setdefault(j, len(col))
+    var_of = list(col)
+    m = maximum_matching([[col[j] for j in cand[i]] for i in top], len(col))
+    return {top[k]: var_of[c] for k, c in m.items()}
 
-    Iterative, so deep chains of coupled parts do not hit Python's recursion
-    limit. Returns ``(found, visited equations, visited variables)``; on
-    success ``assign`` is updated along the path.
+
+def _alternating_reach(unmatched, cand, matching):
+    """Equations and variables reachable from ``unmatched`` by alternating paths.
+
+    With a maximum matching every candidate reached is matched (else there
+    would be an augmenting path), so the set has exactly one equation more
+    per unmatched equation than it has candidates.
     """
-    def free(e):
-        for j in rows[e]:
-            if derivative[j] is None and j not in assign:
-                return j
-        return None
-
-    f = free(i)
-    if f is not None:
-        assign[f] = i
-        return True, [i], []
-    eqs, vars_ = [i], []
-    stack = [iter(rows[i])]
-    path_eq, path_var = [i], []
-    while stack:
-        advanced = False
-        for j in stack[-1]:
-            if derivative[j] is not None or stamp[j] == visit:
+    var_eq = {j: i for i, j in matching.items()}
+    eqs, seen_e, vars_, seen_v = list(unmatched), set(unmatched), [], set()
+    queue = deque(unmatched)
+    while queue:
+        e = queue.popleft()
+        for j in cand[e]:
+            if j in seen_v:
                 continue
-            stamp[j] = visit
+            seen_v.add(j)
             vars_.append(j)
-            e2 = assign[j]
-            eqs.append(e2)
-            f = free(e2)
-            if f is not None:
-                # flip the path: e2 takes f, each equation on the path takes the next variable
-                assign[f] = e2
-                for e, v in zip(path_eq, path_var + [j]):
-                    assign[v] = e
-                return True, eqs, vars_
-            path_eq.append(e2)
-            path_var.append(j)
-            stack.append(iter(rows[e2]))
-            advanced = True
-            break
-        if not advanced:
-            stack.pop()
-            path_eq.pop()
-            if path_var:
-                path_var.pop()
-    return False, eqs, vars_
+            e2 = var_eq[j]
+            if e2 not in seen_e:
+                seen_e.add(e2)
+                eqs.append(e2)
+                queue.append(e2)
+    return eqs, vars_
 
 
 @dataclass
