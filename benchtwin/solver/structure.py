@@ -46,6 +46,8 @@ class StructuredDAE:
         Residuals ``0 = g``, one per ``z``.
     outputs : dict path -> SX
         Every variable of the flat model (and ``der(state)``), for results.
+    unknowns : list of SX
+        The unknowns ``blocks`` index (``Block.unknowns``), in matching order.
     """
 
     name: str
@@ -75,6 +77,7 @@ class StructuredDAE:
     equations: list = field(default_factory=list)
     flat: object = None
     parameter_decls: list = field(default_factory=list)
+    unknowns: list = field(default_factory=list)  # what ``blocks`` index: der(x), then the rest
 
 
 #: largest algebraic loop solved symbolically when it is linear with parameter coefficients
@@ -262,7 +265,7 @@ def structure(flat):
         u_start=np.array([i.start for i in flat.inputs], dtype=float),
         ode=list(ode), alg=list(alg), alg_origins=alg_origins, outputs=outputs,
         events=events, units=units, stats=stats, blocks=blocks, equations=equations,
-        flat=flat, parameter_decls=list(flat.parameters))
+        flat=flat, parameter_decls=list(flat.parameters), unknowns=list(unknowns))
 
 
 def _only_parameters(expr, param_hashes):
