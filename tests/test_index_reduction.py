@@ -26,14 +26,14 @@ class Pendulum(Component):
     force per unit length (N/m), fixed by the constraint ``x^2 + y^2 = L^2``.
     """
 
-    def __init__(self, name, *, L, m, phi0):
+    def __init__(self, name, *, L, m, phi0, keep_x=None):
         super().__init__(name)
         self.L = self.parameter("L", L, unit="m", min=1e-9)
         self.m = self.parameter("m", m, unit="kg", min=1e-9)
         self.g = self.parameter("g", G, unit="m/s2")
-        self.x = self.variable("x", start=L * np.sin(phi0), unit="m")
+        self.x = self.variable("x", start=L * np.sin(phi0), unit="m", fixed=keep_x)
         self.y = self.variable("y", start=-L * np.cos(phi0), unit="m")
-        self.vx = self.variable("vx", unit="m/s")
+        self.vx = self.variable("vx", unit="m/s", fixed=keep_x)
         self.vy = self.variable("vy", unit="m/s")
         self.lam = self.variable("lam", start=m * G / L, unit="N/m")
 
@@ -92,22 +92,24 @@ def test_pendulum_keeps_length_and_energy_and_matches_casadi():
     assert np.max(np.abs(np.hypot(x, y) - L_ROD)) < 1e-6 * L_ROD
     assert np.max(np.abs(x * vx + y * vy)) < 1e-6 * L_ROD  # velocity along the rod is zero
 
-    # no friction: energy is conserved; the integrator's global error grows with the
-    # number of steps (some hundred over 3 s), so allow a few hundred times rtol
+    # no friction: energy is conserved up to the integrator's global error, a few local
+    # tolerances (measured 2.4 rtol at rtol = 1e-9, 0.4 rtol at 1e-7): allow 30 rtol
     energy = 0.5 * MASS * (vx ** 2 + vy ** 2) + MASS * G * y
     scale = MASS * G * L_ROD
-    assert np.max(np.abs(energy - energy[0])) < 300 * rtol * scale
+    assert np.max(np.abs(energy - energy[0])) < 30 * rtol * scale
 
     # it swings: released at 30 degrees, it reaches -30 degrees within a period
     period = 2 * np.pi * np.sqrt(L_ROD / G) * (1 + PHI0 ** 2 / 16)
     assert res.t[-1] > period
     assert np.min(x) == pytest.approx(-L_ROD * np.sin(PHI0), rel=1e-4)
 
-    # CasADi's own index reduction of the same equations, integrated by IDAS
+    # CasADi's own index reduction of the same equations (no dummy derivatives: all four
+    # states kept, constraint drifting), integrated by IDAS at the same tolerance; the two
+    # differ by both global errors (measured 7 rtol in speed units at rtol = 1e-9)
     index, ref = _casadi_pendulum(res.t, rtol)
     assert index == 3
     for k, path in enumerate(("pend.x", "pend.y", "pend.vx", "pend.vy")):
-        assert np.max(np.abs(res[path] - ref[k])) < 1e3 * rtol * np.sqrt(G * L_ROD), path
+        assert np.max(np.abs(res[path] - ref[k])) < 100 * rtol * np.sqrt(G * L_ROD), path
 
 
 def test_pendulum_report_and_index_one():
@@ -136,6 +138,22 @@ def test_pendulum_report_and_index_one():
                       [ca.jacobian(ca.vertcat(*sdae.alg), csys.z)])
     J = np.array(jac(x0, z0, sdae.p_values, sdae.u_start))
     assert np.linalg.cond(J) < 1e8
+
+
+def test_fixed_start_steers_the_static_state_choice():
+    """Released at 60 degrees, |x| > |y| at the start, so by the pivots alone x would be
+    computed from the constraint, which is singular where the pendulum passes the bottom
+    (x = 0). ``fixed=True`` on x and vx asks to keep them as states; y = -sqrt(L^2 - x^2)
+    stays regular over the whole swing (|y| >= L cos 60)."""
+    phi0, rtol = np.pi / 3, 1e-9
+    for keep_x, states in ((None, ["pend.y", "pend.vy"]), (True, ["pend.x", "pend.vx"])):
+        system = Component("pendulum_test")
+        system.pend = Pendulum("pend", L=L_ROD, m=MASS, phi0=phi0, keep_x=keep_x)
+        assert build(system).sdae.stats["index_reduction"]["states"] == states
+    res = simulate(system, 2.0, dt=0.01, rtol=rtol, atol=1e-2 * rtol)
+    x, y = res["pend.x"], res["pend.y"]
+    assert np.max(np.abs(np.hypot(x, y) - L_ROD)) < 1e-6 * L_ROD
+    assert np.min(x) == pytest.approx(-L_ROD * np.sin(phi0), rel=1e-4)  # the full swing
 
 
 # -- gears: index 2 where a gear joins two inertias ----------------------------------

@@ -15,9 +15,19 @@ index 1. Level by level from the most differentiated equations down:
 
 The Jacobians are evaluated at the start values, one connected block of
 the differentiated equations at a time, so the dense work is limited to
-the parts of the system that were differentiated. The choice is static: it
-holds while the chosen block stays non-singular (for a pendulum started at
-30 degrees, ``y`` as a function of ``x`` is fine for the whole swing).
+the parts of the system that were differentiated. Among the candidates,
+derivatives created by the differentiation are made dummies first (the
+user's own variables stay states where the Jacobian allows), then those of
+variables declared ``fixed=False``, then the rest; ``fixed=True`` asks to
+keep a variable as a state.
+
+The choice is static: it holds while the chosen block stays non-singular
+along the solution. For a pendulum released at 30 degrees, ``y`` computed
+from ``x`` is regular for the whole swing; released at 60 degrees the
+pivots at the start pick ``x`` as the dummy, singular at the bottom, and
+the integrator stops there (declare ``x`` and ``vx`` ``fixed=True`` to keep
+them as states). Switching the selection during the run (dynamic
+pivoting) is not done.
 
 References
 ----------
