@@ -9,7 +9,7 @@ import pytest
 
 from benchtwin import Component, connect, der
 from benchtwin.errors import InputError, ParameterRangeError
-from examples import cooling_loop
+from benchtwin.examples import cooling_loop
 
 SHARED = Path(os.environ.get("BENCHTWIN_SHARED", "")) if os.environ.get("BENCHTWIN_SHARED") \
     else Path(__file__).resolve().parents[2] / "shared"
