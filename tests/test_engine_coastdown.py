@@ -78,7 +78,6 @@ def test_coulomb_run_down_stops_at_the_closed_form_time_and_stays_at_rest():
     assert np.max(np.abs(w[before] - exact)) < 1e-6
     assert np.all(w[~before] == 0.0)  # re-initialized to rest, held by static friction
     assert np.all(res["friction.locked"][~before] == 1.0)
-    assert np.all(res["crankshaft.phi"][~before] == res["crankshaft.phi"][-1])
 
 
 def test_static_friction_holds_a_small_torque_and_reports_it():

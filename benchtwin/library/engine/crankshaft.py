@@ -104,27 +104,38 @@ def cylinder_phases(n_cylinders, firing_order=None, strokes=4):
 class Crankshaft(PartialTwoFlange):
     """Crankshaft (with whatever flywheel its ``J`` includes) and its crank angle.
 
-    States: ``w`` (rad/s), ``phi`` crank angle of cylinder 1 from its firing TDC (rad).
-    With ``n_cylinders``, ``r`` and ``l`` given it also reports each piston's
-    displacement from TDC, ``x1 ... xn`` (m), from :func:`piston_position`.
+    States: ``w`` (rad/s) and, with ``angle=True`` (the default when cylinders
+    are given), ``phi``, the crank angle of cylinder 1 from its firing TDC
+    (rad). With ``n_cylinders``, ``r`` and ``l`` given it also reports each
+    piston's displacement from TDC, ``x1 ... xn`` (m), from
+    :func:`piston_position`. Without the angle the crankshaft has a steady
+    state (an ever-growing angle has none).
 
     Parameters
     ----------
     J : kg m2 (> 0), crankshaft plus flywheel
     w_start : rad/s; phi_start : rad
+    angle : bool, optional, track the crank angle ``phi``
     n_cylinders : int, optional; firing_order : tuple, optional (default 1, 2, ...)
     r, l : m, crank radius and rod length (``l > r``)
     strokes : 2 or 4
     """
 
     def __init__(self, name, *, J, w_start=0.0, phi_start=0.0, n_cylinders=0,
-                 firing_order=None, r=None, l=None, strokes=4):
+                 firing_order=None, r=None, l=None, strokes=4, angle=None):
         super().__init__(name)
+        if angle is None:
+            angle = bool(n_cylinders)
+        if n_cylinders and not angle:
+            raise ModelDefinitionError(f"{name}: piston positions need the crank angle",
+                                       hint="leave angle=None or pass angle=True")
         self.J = self.parameter("J", J, unit="kg.m2", min=1e-12, description="moment of inertia")
         self.w = self.variable("w", start=w_start, unit="rad/s", nominal=100.0,
                                description="crankshaft speed")
-        self.phi = self.variable("phi", start=phi_start, unit="rad", nominal=10.0,
-                                 description="crank angle of cylinder 1")
+        self.has_angle = angle
+        if angle:
+            self.phi = self.variable("phi", start=phi_start, unit="rad", nominal=10.0,
+                                     description="crank angle of cylinder 1")
         self.pistons = []
         if n_cylinders:
             if r is None or l is None:
@@ -150,8 +161,9 @@ class Crankshaft(PartialTwoFlange):
             self.flange_b.w == self.w,
             # angular momentum balance
             self.J * der(self.w) == self.flange_a.tau + self.flange_b.tau,
-            der(self.phi) == self.w,
         ]
+        if self.has_angle:
+            eqs.append(der(self.phi) == self.w)
         for k, x in enumerate(self.pistons):
             eqs.append(x == piston_position(self.theta(k + 1), self.r, self.l))
         return eqs
