@@ -221,8 +221,12 @@ def check_report(sdae):
     red = st.get("index_reduction")
     lines.append("")
     if red:
-        lines.append("index reduction:")
-        lines.extend("  " + s for s in _report_lines(red))
+        try:
+            from .solver.pantelides import format_report
+            lines.extend(format_report(red).splitlines())
+        except (ImportError, KeyError, TypeError):  # a report of another shape: print it plainly
+            lines.append("index reduction:")
+            lines.extend("  " + s for s in _report_lines(red))
     else:
         lines.append("index reduction: none needed (index <= 1)")
     lines.append("")

@@ -258,3 +258,38 @@ def test_latex_document_is_well_formed(sdae):
         assert depth >= 0
     assert depth == 0
     assert r"thermal\_rc" in tex
+
+
+# -- an index-2 system: blocks after index reduction ------------------------------
+class _GearedPair(benchtwin.Component):
+    """Two inertias rigidly geared, w_a = 3 w_b: index 2, der(w_b) becomes a dummy."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.wa = self.variable("wa", start=3.0, unit="rad/s")
+        self.wb = self.variable("wb", start=1.0, unit="rad/s")
+        self.tau = self.variable("tau", unit="N.m")
+
+    def equations(self):
+        return [benchtwin.der(self.wa) == -self.tau - self.wa,
+                2 * benchtwin.der(self.wb) == 3 * self.tau, self.wa == 3 * self.wb]
+
+
+def test_index_reduced_graph_uses_the_structures_blocks():
+    s = benchtwin.Component("geared")
+    s.pair = _GearedPair("pair")
+    sd = benchtwin.build(s).sdae
+    assert sd.stats.get("index_reduction")
+    g = equation_graph(sd)
+    assert g.graph["blt"] == "structure"
+    # every block of the structure appears with the same equations
+    for k, b in enumerate(sd.blocks):
+        assert sorted(int(n[3:]) for n, d in g.nodes(data=True)
+                      if d["node_type"] == "equation" and d["block"] == k) == sorted(b.equations)
+    derived = [d for _, d in g.nodes(data=True) if d.get("kind") == "derived"]
+    assert len(derived) == 1 and derived[0]["component"] == "pair"
+    # the differentiated constraint is der(wa) = 3 der(wb)
+    e = sd.equations[derived[0]["index"]]
+    wa, wb = sp.symbols("der(pair.wa) der(pair.wb)")
+    assert sp.simplify(to_sympy(e.residual) - (wa - 3 * wb)) == 0
+    assert "Differentiated equations" in markdown_document(sd)

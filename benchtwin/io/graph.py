@@ -237,17 +237,20 @@ def _components_by_label(flat):
 
 def _provenance(e, comps, flat):
     """Component, class and source line of the code that wrote equation ``e``."""
-    comp = comps.get(e.origin)
+    origin = e.origin
+    if e.kind == "derived" and origin.startswith("d") and " " in origin:
+        origin = origin.split(" ", 1)[1]  # 'd/dt wall' (index reduction) -> 'wall'
+    comp = comps.get(origin)
     if comp is None and flat is not None:
         # an unconnected port's default equation is named by the port's path
         for cs in flat.sets:
-            if len(cs.ports) == 1 and cs.ports[0].path == e.origin:
+            if len(cs.ports) == 1 and cs.ports[0].path == origin:
                 comp = cs.ports[0].owner
                 break
     if comp is None:
         return {"component": "", "component_class": "", "source": ""}
     return {"component": comp.label, "component_class": type(comp).__name__,
-            "source": _source_of(type(comp)) if e.kind == "component" else ""}
+            "source": _source_of(type(comp)) if e.kind in ("component", "derived") else ""}
 
 
 def _source_of(cls):

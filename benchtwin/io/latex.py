@@ -13,6 +13,7 @@ wrote them, then the reduced system that is integrated.
 """
 
 import math
+import re
 
 import casadi as ca
 import sympy as sp
@@ -204,6 +205,8 @@ def latex_name(path):
     'Q_{\\\\mathrm{flow},\\\\,\\\\mathrm{wall.port\\\\_a}}'
     >>> latex_name("shaft.tau")
     '\\\\tau_{\\\\mathrm{shaft}}'
+    >>> latex_name("pump.H0"), latex_name("pump.dp")
+    ('H_{\\\\mathrm{0},\\\\,\\\\mathrm{pump}}', '\\\\Delta p_{\\\\mathrm{pump}}')
     """
     if path == "time":
         return "t"
@@ -218,8 +221,9 @@ def latex_name(path):
         order, inner = inner[3:inner.index("(")], inner[inner.index("(") + 1:-1]
     comp, _, name = inner.rpartition(".")
     base, _, sub = name.partition("_")
-    base_tex = "\\" + base if base in GREEK else (base if len(base) == 1 else
-                                                   r"\mathit{" + _escape(base) + "}")
+    base_tex, digits = _base_latex(base)
+    if digits:  # H0 -> H_0, the subscript before the name's own one
+        sub = digits + ("," + sub if sub else "")
     if accent:
         base_tex = f"{accent}{{{base_tex}}}"
     subs = []
@@ -233,6 +237,21 @@ def latex_name(path):
     if is_input:
         out = f"{{{out}}}^{{\\mathrm{{in}}}}"
     return out
+
+
+def _base_latex(base):
+    """LaTeX of a name's base and any trailing digits: ``tau``, ``H0``, ``dp``, ``Re``."""
+    m = re.fullmatch(r"([A-Za-z]+?)(\d+)", base)
+    digits = ""
+    if m and (len(m.group(1)) == 1 or m.group(1) in GREEK):
+        base, digits = m.group(1), m.group(2)
+    if base in GREEK:
+        return "\\" + base, digits
+    if len(base) == 1:
+        return base, digits
+    if len(base) == 2 and base[0] == "d" and base[1].isalpha():
+        return r"\Delta " + base[1], digits  # dp, dz, dT: a difference
+    return r"\mathit{" + _escape(base) + "}", digits
 
 
 def _escape(text):
@@ -353,6 +372,13 @@ def markdown_document(model):
                 out.append(f"*{e.label}*")
                 out.append("")
             out += ["$$", equation_latex(e.residual), "$$", ""]
+    derived = [e for e in (sdae.equations if sdae is not None else []) if e.kind == "derived"]
+    if derived:
+        out += ["## Differentiated equations (index reduction)", "",
+                "Time derivatives of constraints, added so the system has index 1 "
+                "(after alias elimination).", ""]
+        for e in derived:
+            out += [f"*{e.origin}*", "", "$$", equation_latex(e.residual), "$$", ""]
     if sdae is not None:
         st = sdae.stats
         out += ["## Reduced system (integrated)", "",
@@ -393,6 +419,14 @@ def latex_document(model, standalone=True):
             tag = r" \tag*{" + _escape(e.label) + "}" if e.label else ""
             lines.append(tex + tag)
         out.append(" \\\\\n".join(lines))
+        out.append(r"\end{align*}")
+    derived = [e for e in (sdae.equations if sdae is not None else []) if e.kind == "derived"]
+    if derived:
+        out.append(r"\subsection*{Differentiated equations (index reduction)}")
+        out.append(r"\begin{align*}")
+        out.append(" \\\\\n".join("{} &= {} \\tag*{{{}}}".format(*equation_sides(e.residual),
+                                                                   _escape(e.origin))
+                                  for e in derived))
         out.append(r"\end{align*}")
     if sdae is not None and (sdae.x or sdae.alg):
         out.append(r"\subsection*{Reduced system (integrated)}")
