@@ -135,8 +135,12 @@ class CylinderOnPlane:
     def volume(self, depth):
         """Worn volume: circular segment of depth ``depth`` times the contact length, m^3."""
         h = check("wear depth", depth, unit="m", lo=0.0, hi=self.R)
-        half = np.sqrt(h * (2.0 * self.R - h))
-        return self.L * (self.R ** 2 * np.arccos(1.0 - h / self.R) - (self.R - h) * half)
+        # segment area R^2 (x - sin x) / 2 with x = 4 asin(sqrt(h / 2R)) the full angle;
+        # x - sin x by its series for small x, where the difference would cancel
+        x = 4.0 * np.arcsin(np.sqrt(h / (2.0 * self.R)))
+        x2 = x * x
+        series = x * x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)))
+        return self.L * self.R ** 2 / 2.0 * np.where(x < 0.1, series, x - np.sin(x))
 
     def contact_area(self, depth):
         """Strip area ``b L``, m^2."""
@@ -184,8 +188,12 @@ def scar_from_diameters(D, d_max, d_min, tilt=np.pi / 2, where=None):
     a = check("tilt of the ball axis", tilt, unit="rad", lo=0.0, hi=np.pi / 2 * (1 + 1e-12),
               lo_open=True, where=where, hint="give the tilt in (0, 90] deg")
     D, d1, dm, a = np.broadcast_arrays(D, d1, dm, a)
-    check("d_max - d_min", d1 - dm, unit="m", lo=0.0, where=where,
-          hint="d_max is the largest scar diameter: swap the two columns")
+    swapped = np.flatnonzero(np.ravel(dm > d1))
+    if swapped.size:
+        i = swapped[0]
+        fail(f"smallest scar diameter d_min = {np.ravel(dm)[i]:g} m exceeds the largest "
+             f"d_max = {np.ravel(d1)[i]:g} m", i, where=where, size=d1.size, quantity="d_min",
+             hint="d_max is the largest scar diameter: swap the two values")
     d2 = dm / np.sin(a)
     for name, d in (("largest scar diameter d_max", d1),
                     ("scar diameter d_min / sin(tilt)", d2)):
