@@ -33,6 +33,8 @@ class Add(Component):
             raise ModelDefinitionError(f"{name}: Add needs at least one weight",
                                        hint="pass weights=(1, -1) for u1 - u2")
         self.inputs = [self.input(f"u{i + 1}", unit=unit) for i in range(len(weights))]
+        for i, u in enumerate(self.inputs):
+            setattr(self, f"u{i + 1}", u)
         self.weights = [self.parameter(f"w{i + 1}", w, description=f"weight of u{i + 1}")
                         for i, w in enumerate(weights)]
         self.y = self.output("y", unit=unit)
