@@ -1,0 +1,313 @@
+"""EPANET networks in benchtwin: components from an ``.inp`` file, and their steady state.
+
+:func:`build_network` turns the records of :func:`~benchtwin.io.epanet_parser.read_inp`
+into hydraulic library parts joined by ``connect()`` (a junction, reservoir
+or tank per node; a pipe, pump or valve per link), with demands, reservoir
+heads and pump speeds taken at ``t`` (patterns evaluated there) and the
+simple controls that act at ``t`` applied. :func:`solve_steady` runs
+benchtwin's pipeline on it (flatten -> structure -> compile) and solves the
+compiled system with :class:`~benchtwin.library.hydraulic.network_solver.NetworkSolver`
+(Newton plus EPANET's status rules). :func:`steady_json` writes the heads
+and flows, as ``benchtwin steady NET.inp --json OUT.json`` does.
+
+Units: SI throughout (m, m3/s); EPANET's constants are kept where its
+answer depends on them (g = 32.2 ft/s2, the specific weight behind its
+constant-power pumps, its flow-unit factors), see
+:mod:`benchtwin.io.epanet_units`.
+"""
+
+import json
+import os
+import re
+import time as _clock
+from dataclasses import dataclass, field
+
+from ..components import Component, connect
+from ..errors import DataFileError, ModelDefinitionError
+from ..library.hydraulic import (ACTIVE, CLOSED, FCV, GPV, OPEN, PBV, PRV, PSV, TCV, Fluid,
+                                 Junction, PiecewiseCurve, Pipe, PowerCurve, Pump, Reservoir,
+                                 Tank)
+from ..library.hydraulic.network_solver import NetworkLink, NetworkSolver
+from ..solver import CompiledSystem, flatten, structure
+from .epanet_parser import PipeData, PumpData, read_inp
+from .epanet_units import FT, G, RHO_G
+
+LOSS = {"H-W": "hazen-williams", "D-W": "darcy-weisbach", "C-M": "chezy-manning"}
+VALVES = {"PRV": PRV, "PSV": PSV, "FCV": FCV, "PBV": PBV}
+STATUS = {"OPEN": OPEN, "CLOSED": CLOSED, "ACTIVE": ACTIVE}
+#: EPANET's head and flow dead bands of its status rules: 0.0005 ft and 0.0001 cfs
+HTOL, QTOL = 0.0005 * FT, 1e-4 * FT ** 3
+
+
+class EpanetNetwork(Component):
+    """The component tree of one EPANET network; ``nodes`` and ``links`` map IDs to parts."""
+
+    def __init__(self, name="network"):
+        super().__init__(name)
+        self.nodes = {}
+        self.links = {}
+        self.link_ends = {}
+
+
+@dataclass
+class EpanetModel:
+    """A built network with what the solver needs besides the components."""
+
+    system: EpanetNetwork
+    inp: object
+    t: float
+    pressure_controls: list = field(default_factory=list)
+    applied_controls: list = field(default_factory=list)
+
+
+def _names(ids, prefix):
+    """Component names for EPANET IDs: identifiers, unique, recognisable."""
+    out, used = {}, set()
+    for i in ids:
+        base = prefix + re.sub(r"\W", "_", i)
+        name, k = base, 2
+        while name in used:
+            name, k = f"{base}_{k}", k + 1
+        used.add(name)
+        out[i] = name
+    return out
+
+
+def fluid_of(inp):
+    """EPANET's water with the file's viscosity."""
+    return Fluid(rho=RHO_G / G, g=G, nu=inp.options["VISCOSITY"])
+
+
+def build_network(inp, t=0.0):
+    """Components of the network in ``inp`` (a path or an InpNetwork) at time ``t`` (s).
+
+    Returns
+    -------
+    EpanetModel
+    """
+    if not hasattr(inp, "junctions"):
+        inp = read_inp(inp)
+    fluid = fluid_of(inp)
+    net = EpanetNetwork()
+    node_names = _names(inp.nodes, "n_")
+    link_names = _names(inp.links, "l_")
+    mult = inp.options["DEMAND MULTIPLIER"]
+    default_pat = inp.options["PATTERN"] if inp.options["PATTERN"] in inp.patterns else None
+    z_of = {}
+    for j in inp.junctions.values():
+        demand = sum(base * inp.pattern_value(pat if pat is not None else default_pat, t)
+                     for base, pat in j.demands) * mult
+        net.nodes[j.id] = net.add(Junction(node_names[j.id], z=j.elevation, demand=demand,
+                                           fluid=fluid))
+        z_of[j.id] = j.elevation
+    for r in inp.reservoirs.values():
+        head = r.head * inp.pattern_value(r.pattern, t)
+        net.nodes[r.id] = net.add(Reservoir(node_names[r.id], head=head, z=r.head, fluid=fluid))
+        z_of[r.id] = r.head
+    for k in inp.tanks.values():
+        net.nodes[k.id] = net.add(Tank(node_names[k.id], z=k.elevation, level=k.init_level,
+                                       min_level=k.min_level, max_level=k.max_level,
+                                       diameter=k.diameter, can_overflow=k.overflow,
+                                       fluid=fluid))
+        z_of[k.id] = k.elevation
+    links = _links_at(inp, t)
+    applied = _apply_time_controls(inp, links, t)
+    pressure_controls = [c for c in inp.controls if c.kind == "node" and c.node in inp.junctions]
+    for lid, rec in links.items():
+        comp = _link_component(inp, rec, link_names[lid], fluid, z_of[rec.node2] - z_of[rec.node1])
+        net.links[lid] = net.add(comp)
+        net.link_ends[lid] = (rec.node1, rec.node2)
+        connect(comp.port_a, net.nodes[rec.node1].port)
+        connect(comp.port_b, net.nodes[rec.node2].port)
+    return EpanetModel(net, inp, t, pressure_controls, applied)
+
+
+def _links_at(inp, t):
+    """Link records with pump speed patterns evaluated at ``t`` (copies)."""
+    out = {}
+    for lid, rec in inp.links.items():
+        rec = type(rec)(**rec.__dict__)
+        if isinstance(rec, PumpData) and rec.pattern is not None:
+            rec.speed = inp.pattern_value(rec.pattern, t)
+            rec.status = "OPEN" if rec.speed > 0 else "CLOSED"
+        out[lid] = rec
+    return out
+
+
+def _apply_time_controls(inp, links, t):
+    """Simple controls that act at ``t``: timers, clock times and tank levels."""
+    applied = []
+    clock = (t + inp.times.get("START CLOCKTIME", 0.0)) % 86400.0
+    for c in inp.controls:
+        if c.kind == "time":
+            act = abs(c.time - t) < 0.5
+        elif c.kind == "clocktime":
+            act = abs(c.time - clock) < 0.5
+        elif c.node in inp.tanks:
+            tank = inp.tanks[c.node]
+            level = tank.init_level
+            act = level >= c.level if c.above else level <= c.level
+        elif c.node in inp.reservoirs:
+            r = inp.reservoirs[c.node]
+            head = r.head * inp.pattern_value(r.pattern, t)
+            act = head >= r.head + c.level if c.above else head <= r.head + c.level
+        else:
+            continue  # junction pressure controls act during the solution
+        if act:
+            set_link(links[c.link], c.status, c.setting)
+            applied.append(c)
+    return applied
+
+
+def set_link(rec, status, setting):
+    """Apply a control's status and setting to a link record (EPANET semantics)."""
+    if isinstance(rec, PipeData):
+        rec.status = status
+    elif isinstance(rec, PumpData):
+        rec.speed = setting if setting is not None else (1.0 if status == "OPEN" else 0.0)
+        rec.status = "OPEN" if rec.speed > 0 and status != "CLOSED" else "CLOSED"
+    else:
+        rec.status = status
+        if setting is not None:
+            rec.setting = setting
+
+
+def _link_component(inp, rec, name, fluid, height_ab):
+    where = dict(path=inp.path, line=rec.line)
+    try:
+        if isinstance(rec, PipeData):
+            return Pipe(name, length=rec.length, diameter=rec.diameter, roughness=rec.roughness,
+                        loss=LOSS[inp.headloss], minor_loss=rec.minor_loss,
+                        check_valve=rec.status == "CV",
+                        status=CLOSED if rec.status == "CLOSED" else OPEN,
+                        height_ab=height_ab, fluid=fluid)
+        if isinstance(rec, PumpData):
+            closed = rec.status == "CLOSED" or rec.speed <= 0
+            kw = dict(speed=rec.speed, status=CLOSED if closed else OPEN,
+                      height_ab=height_ab, fluid=fluid)
+            if rec.power is not None:
+                return Pump(name, power=rec.power, **kw)
+            return Pump(name, curve=pump_curve(inp, rec), **kw)
+        status = STATUS[rec.status]
+        if rec.type == "TCV":
+            K = rec.setting if rec.status == "ACTIVE" else rec.minor_loss
+            return TCV(name, diameter=rec.diameter, setting=K, minor_loss=rec.minor_loss,
+                       status=status, height_ab=height_ab, fluid=fluid)
+        if rec.type == "GPV":
+            pts = [(q * inp.units.flow, h * inp.units.length) for q, h in inp.curves[rec.setting]]
+            return GPV(name, diameter=rec.diameter, curve=list(zip(*pts)),
+                       minor_loss=rec.minor_loss, status=status, height_ab=height_ab, fluid=fluid)
+        return VALVES[rec.type](name, diameter=rec.diameter, setting=rec.setting,
+                                minor_loss=rec.minor_loss, status=status,
+                                height_ab=height_ab, fluid=fluid)
+    except ModelDefinitionError as exc:
+        raise DataFileError(f"link {rec.id}: {str(exc).split('] ', 1)[-1]}",
+                            hint=exc.hint, **where) from None
+
+
+def pump_curve(inp, rec):
+    """The head curve of a pump record, fitted as EPANET does.
+
+    One point ``(q1, h1)``: a power curve through shutoff head ``1.33334 h1``
+    and zero head at ``2 q1``. Three points starting at zero flow: a power
+    curve through them. Otherwise: piecewise linear.
+    """
+    if rec.points is not None:
+        pts = rec.points
+    else:
+        pts = [(q * inp.units.flow, h * inp.units.length) for q, h in inp.curves[rec.curve]]
+    if len(pts) == 1:
+        (q1, h1), = pts
+        return PowerCurve.from_points(1.33334 * h1, h1, q1, 0.0, 2.0 * q1)
+    if len(pts) == 3 and pts[0][0] == 0.0:
+        return PowerCurve.from_points(pts[0][1], pts[1][1], pts[1][0], pts[2][1], pts[2][0])
+    return PiecewiseCurve([q for q, _ in pts], [h for _, h in pts])
+
+
+# -- solving --------------------------------------------------------------------------
+
+@dataclass
+class SteadyResult:
+    """Steady state of an EPANET network: heads (m) and flows (m3/s) by ID."""
+
+    heads: dict
+    flows: dict
+    statuses: dict
+    timings: dict
+    solution: object
+    model: EpanetModel = None
+
+    def to_json(self):
+        return {"heads": self.heads, "flows": self.flows}
+
+
+def compile_network(model):
+    """benchtwin's pipeline on the built network: flatten -> structure -> compile."""
+    return CompiledSystem(structure(flatten(model.system)))
+
+
+def solve_steady(inp, t=0.0):
+    """Heads and flows of the network ``inp`` (path or InpNetwork) at time ``t`` (s).
+
+    Returns
+    -------
+    SteadyResult
+        ``timings`` gives the seconds spent reading, building, compiling and solving.
+    """
+    clock = [_clock.perf_counter()]
+    if not hasattr(inp, "junctions"):
+        inp = read_inp(inp)
+    clock.append(_clock.perf_counter())
+    model = build_network(inp, t)
+    clock.append(_clock.perf_counter())
+    csys = compile_network(model)
+    clock.append(_clock.perf_counter())
+    net = model.system
+    links = [NetworkLink(lid, comp, *net.link_ends[lid]) for lid, comp in net.links.items()]
+    solver = NetworkSolver(csys, net.nodes, links, HTOL, QTOL)
+    rules = _pressure_switch(model, solver) if model.pressure_controls else None
+    sol = solver.solve(extra_rules=rules)
+    clock.append(_clock.perf_counter())
+    names = ("read", "build", "compile", "solve")
+    timings = {n: b - a for n, a, b in zip(names, clock, clock[1:])}
+    return SteadyResult(sol.heads, sol.flows, sol.statuses, timings, sol, model)
+
+
+def _pressure_switch(model, solver):
+    """EPANET's pressure controls, checked after each converged solution."""
+    index = {ln.id: k for k, ln in enumerate(solver.links)}
+    junctions = model.inp.junctions
+
+    def rule(s, heads, flows, p):
+        changed = False
+        for c in model.pressure_controls:
+            h = heads[s.node_pos[c.node]]
+            grade = junctions[c.node].elevation + c.level
+            if not ((c.above and h >= grade - s.htol) or (not c.above and h <= grade + s.htol)):
+                continue
+            k = index[c.link]
+            new = STATUS[c.status]
+            if c.setting is not None and s.setting_p[k] >= 0 and p[s.setting_p[k]] != c.setting:
+                p[s.setting_p[k]] = c.setting
+                changed = True
+            if isinstance(solver.links[k].component, Pump):
+                new = OPEN if (c.setting or 0) > 0 else CLOSED
+            if s.status_p[k] >= 0 and int(p[s.status_p[k]]) != new:
+                p[s.status_p[k]] = new
+                changed = True
+        return changed
+    return rule
+
+
+def steady_json(inp_path, json_path):
+    """Solve ``inp_path`` at t = 0 and write ``{"heads": {id: m}, "flows": {id: m3/s}}``.
+
+    Returns the :class:`SteadyResult`.
+    """
+    result = solve_steady(inp_path)
+    directory = os.path.dirname(os.fspath(json_path))
+    if directory:
+        os.makedirs(directory, exist_ok=True)
+    with open(json_path, "w", encoding="utf-8") as fh:
+        json.dump(result.to_json(), fh, indent=1)
+    return result

@@ -1,0 +1,281 @@
+"""Steady state of a water network: sparse Newton with status iterations.
+
+The system handed over is the one benchtwin's pipeline built (flatten ->
+structure -> compile): node balances and link laws in the node pressures
+and link flows, with every link status a discrete parameter. Solving it is
+the global gradient algorithm of Todini and Pilati (1988) — Newton's
+method on that system — followed by EPANET's status rules:
+
+1. Newton from the given guess until the step and the residual vanish
+   (sparse LU through CasADi's ``csparse``, a backtracking line search
+   when a full step makes the residual grow);
+2. every switching link applies its ``next_status`` rule to the solved
+   heads and flows (check valves, pumps beyond shutoff head, PRV / PSV /
+   FCV active, open or closed), links into full or out of empty tanks
+   close, and caller-supplied rules (pressure controls) act;
+3. if any status changed, Newton again from the last solution; else done.
+
+A group of nodes cut off from every fixed head by closed links has no
+defined head. Its heads are taken as EPANET's limit: the mean of its
+neighbours' heads across the closed links (the solution of a Laplace
+problem on the closed links), and reported in ``isolated``.
+
+References
+----------
+E. Todini, S. Pilati (1988). A gradient algorithm for the analysis of pipe
+networks. In Computer Applications in Water Supply, vol. 1, 1-20.
+L. A. Rossman et al. (2020). EPANET 2.2 User Manual, EPA/600/R-20/133,
+section 12.2.
+"""
+
+import time as _clock
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ...errors import InitializationError
+from .interfaces import CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
+from .nodes import Tank
+from .pumps import Pump
+
+
+@dataclass
+class NetworkLink:
+    """A link of the network: its component and the node IDs at its ends."""
+
+    id: str
+    component: object
+    node_a: str
+    node_b: str
+
+
+@dataclass
+class NetworkSolution:
+    """Heads (m) and flows (m3/s) by ID, link statuses, and how they were found."""
+
+    heads: dict
+    flows: dict
+    statuses: dict
+    iterations: int
+    status_rounds: int
+    residual: float
+    isolated: list = field(default_factory=list)
+    seconds: float = 0.0
+    z: np.ndarray = None
+    p: np.ndarray = None
+
+
+class NetworkSolver:
+    """Steady-state solver for a compiled network of hydraulic library parts.
+
+    Parameters
+    ----------
+    csys : CompiledSystem, built from the network (no states)
+    nodes : dict id -> node component (Junction, Reservoir, Tank)
+    links : list of NetworkLink
+    htol, qtol : m, m3/s, dead bands of the status rules (EPANET: 0.0005 ft,
+        0.0001 cfs)
+    """
+
+    def __init__(self, csys, nodes, links, htol=0.0005 * 0.3048, qtol=1e-4 * 0.3048 ** 3):
+        if csys.nx:
+            raise InitializationError(
+                f"the network has {csys.nx} states; its steady state needs fixed tank levels",
+                hint="model tanks at their current level (library Tank)")
+        self.csys, self.nodes, self.links = csys, nodes, links
+        self.htol, self.qtol = htol, qtol
+        info = csys.info
+        p_index = {path: k for k, path in enumerate(info.p_paths)}
+        out_index = {path: k for k, path in enumerate(csys.output_paths)}
+        self.p0 = np.array(info.p_values, dtype=float)
+        self.z0 = np.array(info.z_start, dtype=float)
+        self.head_out = np.array([out_index[f"{n.path}.H"] for n in nodes.values()])
+        self.flow_out = np.array([out_index[f"{ln.component.path}.m_flow"] for ln in links])
+        self.rho = np.array([ln.component.fluid.rho for ln in links])
+        self.status_p = np.array([p_index.get(f"{ln.component.path}.status", -1) for ln in links])
+        self.setting_p = np.array([p_index.get(f"{ln.component.path}.setting",
+                                               p_index.get(f"{ln.component.path}.speed", -1))
+                                   for ln in links])
+        self.node_ids = list(nodes)
+        self.node_pos = {nid: k for k, nid in enumerate(self.node_ids)}
+        self.z_node = np.array([nodes[n].parameters["z"].value for n in self.node_ids])
+        self._functions()
+
+    def _functions(self):
+        c = self.csys
+        t = 0.0
+        x = ca.DM.zeros(0, 1)
+        u = ca.DM(np.asarray(c.info.u_start, dtype=float).reshape(-1, 1))
+        zs, ps = ca.SX.sym("z", c.nz), ca.SX.sym("p", c.np)
+        _, alg = c.dae(x, zs, ps, u, t)
+        self.F = ca.Function("F", [zs, ps], [alg])
+        jac = ca.jacobian(alg, zs)
+        zm, pm = ca.MX.sym("z", c.nz), ca.MX.sym("p", c.np)
+        Fm = ca.Function("FJ", [zs, ps], [alg, jac])(zm, pm)
+        self.step = ca.Function("step", [zm, pm], [Fm[0], ca.solve(Fm[1], Fm[0], "csparse")])
+        ym = c.out(x, zm, pm, u, t)
+        self.out = ca.Function("out", [zm, pm], [ym])
+
+    # -- Newton -------------------------------------------------------------------
+    def newton(self, z, p, max_iter=100, tol=1e-10):
+        """Solve ``F(z, p) = 0`` from ``z``; returns ``(z, residual, iterations)``."""
+        pd = ca.DM(p)
+        res = np.inf
+        for it in range(1, max_iter + 1):
+            F, dz = self.step(z, pd)
+            F, dz = np.array(F).ravel(), np.array(dz).ravel()
+            res = float(np.max(np.abs(F))) if F.size else 0.0
+            if not np.all(np.isfinite(dz)):
+                raise InitializationError(
+                    "the network's Jacobian is singular at the current statuses",
+                    hint="a part of the network may be cut off from every reservoir and tank "
+                         "with a demand it cannot meet")
+            alpha, z_new = 1.0, z - dz
+            # a full Newton step that makes things worse is cut back
+            for _ in range(30):
+                r_new = self._norm(z_new, pd)
+                if r_new <= max(res, 1e-12) * (1.0 - 1e-4 * alpha) or r_new < tol:
+                    break
+                alpha *= 0.5
+                z_new = z - alpha * dz
+            step = np.max(np.abs(z_new - z) / np.maximum(np.abs(self.z_scale), 1e-300)) \
+                if z.size else 0.0
+            z = z_new
+            if step < 1e-12 or (res < tol and step < 1e-8):
+                return z, self._norm(z, pd), it
+        return z, self._norm(z, pd), max_iter
+
+    def _norm(self, z, pd):
+        F = np.array(self.F(z, pd)).ravel()
+        return float(np.max(np.abs(F))) if F.size else 0.0
+
+    # -- status iterations ----------------------------------------------------------
+    def solve(self, p=None, z=None, extra_rules=None, max_rounds=60):
+        """Steady state with converged statuses.
+
+        Parameters
+        ----------
+        p : parameter vector (default: as built); statuses are its discretes
+        z : first guess of the unknowns (default: the parts' start values)
+        extra_rules : callable(solver, heads, flows, p) -> bool, applies
+            caller rules (EPANET pressure controls) to ``p`` in place and says
+            whether anything changed
+        """
+        wall = _clock.perf_counter()
+        p = self.p0.copy() if p is None else np.array(p, dtype=float)
+        z = self.z0.copy() if z is None else np.array(z, dtype=float)
+        self.z_scale = np.maximum(np.abs(np.asarray(self.csys.info.z_nominal, dtype=float)), 1e-9)
+        total = 0
+        for rounds in range(1, max_rounds + 1):
+            z, res, it = self.newton(z, p)
+            total += it
+            heads, flows = self.evaluate(z, p)
+            changed = self.update_statuses(heads, flows, p)
+            if extra_rules is not None and extra_rules(self, heads, flows, p):
+                changed = True
+            if not changed:
+                break
+        else:
+            raise InitializationError(
+                f"link statuses did not settle in {max_rounds} rounds",
+                hint="the network may cycle between statuses (check valves or control valves "
+                     "opening and closing in turn)")
+        isolated = self.fill_isolated(heads, flows, p)
+        return NetworkSolution(
+            {nid: float(h) for nid, h in zip(self.node_ids, heads)},
+            {ln.id: float(q) for ln, q in zip(self.links, flows)},
+            {ln.id: STATUS_NAMES.get(int(p[k]), "open") if k >= 0 else "open"
+             for ln, k in zip(self.links, self.status_p)},
+            total, rounds, res, isolated, _clock.perf_counter() - wall, z, p)
+
+    def evaluate(self, z, p):
+        """Node heads (m) and link flows (m3/s) at ``z``."""
+        y = np.array(self.out(z, ca.DM(p))).ravel()
+        return y[self.head_out], y[self.flow_out] / self.rho
+
+    def link_state(self, k, heads, flows, p):
+        ln = self.links[k]
+        a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
+        s = self.status_p[k]
+        return LinkState(heads[a], heads[b], flows[k], int(round(p[s])) if s >= 0 else OPEN,
+                         p[self.setting_p[k]] if self.setting_p[k] >= 0 else 0.0,
+                         self.z_node[a], self.z_node[b], self.htol, self.qtol)
+
+    def update_statuses(self, heads, flows, p):
+        """Apply every link's status rule and the tank limits; True if any changed."""
+        changed = False
+        for k, ln in enumerate(self.links):
+            s = self.status_p[k]
+            if s < 0:
+                continue
+            old = int(round(p[s]))
+            state = self.link_state(k, heads, flows, p)
+            if old in (XHEAD, TEMPCLOSED):
+                state.status = OPEN  # temporary closures are re-examined
+            new = ln.component.next_status(state) if hasattr(ln.component, "next_status") \
+                else state.status
+            state.status = new
+            new = self.tank_limit(ln, state, new)
+            if new != old:
+                p[s] = new
+                changed = True
+        return changed
+
+    def tank_limit(self, ln, s, status):
+        """EPANET's tank rule: no flow into a full tank, none out of an empty one."""
+        if status <= CLOSED:
+            return status
+        pump = isinstance(ln.component, Pump)
+        for tank_end in (ln.node_a, ln.node_b):
+            tank = self.nodes[tank_end]
+            if not isinstance(tank, Tank):
+                continue
+            at_a = tank_end == ln.node_a
+            H, H_other = (s.H_a, s.H_b) if at_a else (s.H_b, s.H_a)
+            q_out = s.Q if at_a else -s.Q  # flow leaving the tank through this link
+            z = tank.parameters["z"].value
+            dh = H - H_other
+            if H >= z + tank.max_level - s.htol and not tank.can_overflow:
+                filling = (not at_a) if pump else (dh < -s.htol or q_out < -s.qtol)
+                if filling:
+                    return TEMPCLOSED
+            if H <= z + tank.min_level + s.htol:
+                draining = at_a if pump else (dh > s.htol and q_out >= -s.qtol)
+                if draining:
+                    return TEMPCLOSED
+        return status
+
+    # -- nodes with no defined head --------------------------------------------------
+    def fill_isolated(self, heads, flows, p):
+        """Give heads to nodes cut off by closed links; returns their IDs."""
+        bad = [k for k, h in enumerate(heads) if not np.isfinite(h)]
+        if not bad:
+            return []
+        # Laplace problem over closed links: each unknown head is the mean of its neighbours
+        nbrs = {k: [] for k in bad}
+        for ln in self.links:
+            a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
+            if a in nbrs:
+                nbrs[a].append(b)
+            if b in nbrs:
+                nbrs[b].append(a)
+        pos = {k: i for i, k in enumerate(bad)}
+        A = np.eye(len(bad))
+        rhs = np.zeros(len(bad))
+        for k in bad:
+            i = pos[k]
+            for j in nbrs[k]:
+                w = 1.0 / len(nbrs[k])
+                if j in pos:
+                    A[i, pos[j]] -= w
+                else:
+                    rhs[i] += w * heads[j]
+        try:
+            heads[bad] = np.linalg.solve(A, rhs)
+        except np.linalg.LinAlgError:
+            heads[bad] = np.nan
+        for k, ln in enumerate(self.links):
+            if not np.isfinite(flows[k]):
+                flows[k] = 0.0
+        return [self.node_ids[k] for k in bad]
