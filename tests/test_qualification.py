@@ -271,3 +271,14 @@ def test_prediction_errors():
     with pytest.raises(InputError, match="unknown method"):
         solve_depth(PLUNGER, SERVICE, 3600.0, method="newton", **kw)
     assert solve_depth(PLUNGER, SERVICE, 0.0, **kw) == 0.0
+
+
+def test_wear_qualification_example_runs(tmp_path, monkeypatch):
+    """The example's main() asserts recovery, forecast and norm against the truth."""
+    from benchtwin.examples import wear_qualification
+    monkeypatch.chdir(tmp_path)
+    wear_qualification.main()
+    assert (tmp_path / "wear_qualification.png").stat().st_size > 10_000
+    res = wear_qualification.run(n_boot=20)
+    df = wear_qualification.table(res)
+    assert df.columns[0] == "time_s" and len(df) == len(wear_qualification.HOURS)
