@@ -44,12 +44,15 @@ class PID(Component):
         switched between runs with ``params={"<path>.aw": 0}``.
     y_start : float
         Start value of the integral part ``x_i``.
+    um_start : float
+        Start value of the derivative filter state ``x_d``: give the initial
+        measurement, or the derivative part kicks at the start.
     unit : str
         Unit of the output.
     """
 
     def __init__(self, name, *, k, Ti, y_min, y_max, Td=0.0, Nd=10.0, Tt=None,
-                 anti_windup=True, y_start=0.0, unit="1", u_unit="1"):
+                 anti_windup=True, y_start=0.0, um_start=0.0, unit="1", u_unit="1"):
         super().__init__(name)
         if k == 0:
             raise ModelDefinitionError(f"{name}: the gain k must not be zero",
@@ -74,7 +77,7 @@ class PID(Component):
         if self.has_d:
             self.Td = self.parameter("Td", Td, unit="s", min=0.0, description="derivative time")
             self.Nd = self.parameter("Nd", Nd, min=1e-3, description="derivative filter ratio")
-            self.x_d = self.variable("x_d", start=0.0, unit=u_unit,
+            self.x_d = self.variable("x_d", start=um_start, unit=u_unit,
                                      description="filtered measurement (derivative part)")
 
     def unlimited(self):

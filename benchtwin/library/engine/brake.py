@@ -29,7 +29,8 @@ class AsynchronousMachine(Component):
     """Asynchronous machine as a brake: torque from slip against ``w_sync``.
 
     Connectors: ``flange``; inputs ``w_sync`` (rad/s, > 0) and ``load``
-    (normalized nominal load n0, >= 0). Variables: ``tau`` (N.m, braking
+    (normalized nominal load n0, >= 0); output ``n`` (normalized load
+    ``P / N0``, the bench's load meter). Variables: ``tau`` (N.m, braking
     torque, > 0 when generating), ``P`` (W, absorbed power ``tau w``).
 
     Parameters
@@ -60,6 +61,7 @@ class AsynchronousMachine(Component):
                                         max=1.0, description="1 connected, 0 disconnected")
         self.tau = self.variable("tau", unit="N.m", nominal=100.0, description="braking torque")
         self.P = self.variable("P", unit="W", nominal=1e4, description="absorbed power")
+        self.n = self.output("n", unit="1", description="normalized load P / N0 (load meter)")
 
     def torque(self):
         """Braking torque (N.m) as an expression of the flange speed and the inputs."""
@@ -77,13 +79,15 @@ class AsynchronousMachine(Component):
             self.tau == self.torque(),
             self.flange.tau == self.tau,
             self.P == self.tau * self.flange.w,
+            self.n == self.P / self.N0,
         ]
 
 
 class DynamicBrake(Component):
     """Asynchronous machine with the regulator of its synchronous frequency.
 
-    Connectors: ``flange``; inputs ``w_set`` (rad/s) and ``load`` (n0).
+    Connectors: ``flange``; inputs ``w_set`` (rad/s) and ``load`` (n0);
+    output ``n`` (normalized load ``P / N0``).
     With ``regulated=True`` a :class:`~benchtwin.library.control.PI` (gain
     ``k`` in (rad/s) per (rad/s), integral time ``Ti``) sets ``w_sync`` in
     ``[w_sync_min, w_sync_max]`` so that the shaft runs at ``w_set``: a
@@ -99,6 +103,7 @@ class DynamicBrake(Component):
         super().__init__(name)
         self.machine = AsynchronousMachine("machine", N0=N0, law=law, connected=connected)
         self.flange = self.machine.flange
+        self.n = self.machine.ports["n"]
         self.w_set = self.input("w_set", unit="rad/s", start=w_sync_start, nominal=100.0,
                                 description="speed setpoint (or w_sync when unregulated)")
         self.load = self.input("load", unit="1", description="normalized nominal load n0")
