@@ -293,3 +293,26 @@ def test_index_reduced_graph_uses_the_structures_blocks():
     wa, wb = sp.symbols("der(pair.wa) der(pair.wb)")
     assert sp.simplify(to_sympy(e.residual) - (wa - 3 * wb)) == 0
     assert "Differentiated equations" in markdown_document(sd)
+
+
+def test_long_sums_break_between_terms():
+    from benchtwin.io.latex import aligned_rows
+    q = ca.SX.sym("flow", 30)
+    total = q[0]
+    for k in range(1, 30):
+        total = total + q[k]
+    rows = aligned_rows(total)  # 0 = flow_0 + ... + flow_29
+    assert len(rows) > 1 and rows[0].startswith("0 &= ")
+    assert all(r.startswith(r"&\quad + ") for r in rows[1:])
+    # every term printed exactly once (CasADi names the elements flow_0 ... flow_29)
+    assert sorted(int(m) for r in rows for m in re.findall(r"\\mathit{flow}_{\\mathrm{(\d+)}}", r)) \
+        == list(range(30))
+
+
+@pytest.mark.skipif(shutil.which("pdflatex") is None, reason="pdflatex not installed")
+def test_latex_document_compiles(sdae, tmp_path):
+    (tmp_path / "rc.tex").write_text(latex_document(sdae))
+    out = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "rc.tex"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout[-2000:]
+    assert (tmp_path / "rc.pdf").stat().st_size > 0

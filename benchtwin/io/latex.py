@@ -273,6 +273,46 @@ def equation_sides(residual):
     return to_latex(e.lhs), to_latex(e.rhs)
 
 
+#: visible characters after which a long sum continues on the next line
+LINE_WIDTH = 80
+
+
+def aligned_rows(residual, width=LINE_WIDTH):
+    """The equation as rows for ``align``: ``lhs &= t1 + t2``, then ``&\\quad + t3``...
+
+    A side that is a long sum is broken between its terms (a ``0`` right
+    side is moved left, ``0 = a + b + ...``), so a node balance of many
+    branches stays on the page. A single long term is not broken.
+    """
+    e = equation_sympy(residual)
+    lhs, rhs = e.lhs, e.rhs
+    if rhs == 0 and isinstance(lhs, sp.Add) and _visible(to_latex(lhs)) > width:
+        lhs, rhs = sp.Integer(0), lhs
+    left = to_latex(lhs)
+    if not isinstance(rhs, sp.Add) or _visible(left) + _visible(to_latex(rhs)) <= width:
+        return [f"{left} &= {to_latex(rhs)}"]
+    rows, line = [], ""
+    for k, term in enumerate(rhs.as_ordered_terms()):
+        if k == 0:
+            piece = to_latex(term)
+        elif term.could_extract_minus_sign():
+            piece = "- " + to_latex(-term)
+        else:
+            piece = "+ " + to_latex(term)
+        if line and _visible(line) + _visible(piece) > width - (_visible(left) if not rows else 0):
+            rows.append(line)
+            line = piece
+        else:
+            line = f"{line} {piece}" if line else piece
+    rows.append(line)
+    return [f"{left} &= {rows[0]}"] + [rf"&\quad {r}" for r in rows[1:]]
+
+
+def _visible(tex):
+    """Rough printed width of LaTeX: commands, braces and sub/superscript marks dropped."""
+    return len(re.sub(r"\\[a-zA-Z]+|[{}_^\\ ]", "", tex))
+
+
 def equation_latex(residual):
     """``lhs = rhs`` in LaTeX for the residual ``0 = lhs - rhs``.
 
@@ -347,6 +387,14 @@ def _split(model):
     return flat, model
 
 
+def _display(residual):
+    """Display math of one equation: one line, or an ``aligned`` block if long."""
+    rows = aligned_rows(residual)
+    if len(rows) == 1:
+        return rows[0].replace(" &= ", " = ", 1)
+    return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
+
+
 def markdown_document(model):
     """Markdown (with ``$$`` math) of a system's equations, one section per component.
 
@@ -371,14 +419,14 @@ def markdown_document(model):
             if e.label:
                 out.append(f"*{e.label}*")
                 out.append("")
-            out += ["$$", equation_latex(e.residual), "$$", ""]
+            out += ["$$", _display(e.residual), "$$", ""]
     derived = [e for e in (sdae.equations if sdae is not None else []) if e.kind == "derived"]
     if derived:
         out += ["## Differentiated equations (index reduction)", "",
                 "Time derivatives of constraints, added so the system has index 1 "
                 "(after alias elimination).", ""]
         for e in derived:
-            out += [f"*{e.origin}*", "", "$$", equation_latex(e.residual), "$$", ""]
+            out += [f"*{e.origin}*", "", "$$", _display(e.residual), "$$", ""]
     if sdae is not None:
         st = sdae.stats
         out += ["## Reduced system (integrated)", "",
@@ -414,19 +462,23 @@ def latex_document(model, standalone=True):
         out.append(r"\begin{align*}")
         lines = []
         for e in eqs:
-            lhs, rhs = equation_sides(e.residual)
-            tex = f"{lhs} &= {rhs}"
-            tag = r" \tag*{" + _escape(e.label) + "}" if e.label else ""
-            lines.append(tex + tag)
+            rows = aligned_rows(e.residual)
+            if e.label:
+                rows[0] += r" \tag*{" + _escape(e.label) + "}"
+            # a tag belongs to one row: the continuation rows of a broken sum get none
+            lines.extend(rows[:1] + [r + r" \notag" for r in rows[1:]])
         out.append(" \\\\\n".join(lines))
         out.append(r"\end{align*}")
     derived = [e for e in (sdae.equations if sdae is not None else []) if e.kind == "derived"]
     if derived:
         out.append(r"\subsection*{Differentiated equations (index reduction)}")
         out.append(r"\begin{align*}")
-        out.append(" \\\\\n".join("{} &= {} \\tag*{{{}}}".format(*equation_sides(e.residual),
-                                                                   _escape(e.origin))
-                                  for e in derived))
+        lines = []
+        for e in derived:
+            rows = aligned_rows(e.residual)
+            rows[0] += r" \tag*{" + _escape(e.origin) + "}"
+            lines.extend(rows[:1] + [r + r" \notag" for r in rows[1:]])
+        out.append(" \\\\\n".join(lines))
         out.append(r"\end{align*}")
     if sdae is not None and (sdae.x or sdae.alg):
         out.append(r"\subsection*{Reduced system (integrated)}")
@@ -436,5 +488,7 @@ def latex_document(model, standalone=True):
     body = "\n".join(out) + "\n"
     if not standalone:
         return body
-    return ("\\documentclass{article}\n\\usepackage{amsmath}\n\\begin{document}\n"
-            + body + "\\end{document}\n")
+    # landscape: flat equations of mixing nodes are long single terms that cannot break
+    return ("\\documentclass{article}\n\\usepackage{amsmath}\n"
+            "\\usepackage[a4paper,landscape,margin=1.5cm]{geometry}\n"
+            "\\allowdisplaybreaks\n\\begin{document}\n" + body + "\\end{document}\n")
