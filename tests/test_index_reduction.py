@@ -203,6 +203,53 @@ def test_spin_down_has_equivalent_inertia(geared):
         assert "index_reduction" not in stats and stats["states"] == 1
 
 
+def _gear_train(n):
+    """n inertias joined by n - 1 gears, the last one damped to the housing."""
+    system = Component("train")
+    ratios = [1.0 + 0.05 * (k % 3) for k in range(n)]  # ratios[k]: gear in front of inertia k
+    speed = [W2_0] * n
+    for k in range(n - 2, -1, -1):  # consistent start speeds, w_(k) = r_(k+1) w_(k+1)
+        speed[k] = ratios[k + 1] * speed[k + 1]
+    prev = None
+    for k in range(n):
+        inertia = Inertia(f"i{k}", J=J1 * (1 + k % 2), w_start=speed[k])
+        setattr(system, f"i{k}", inertia)
+        if prev is not None:
+            gear = IdealGear(f"g{k}", ratio=ratios[k])
+            setattr(system, f"g{k}", gear)
+            connect(prev.flange_b, gear.flange_a)
+            connect(gear.flange_b, inertia.flange_a)
+        prev = inertia
+    system.damper = Damper("damper", d=D)
+    system.housing = Fixed("housing")
+    connect(prev.flange_b, system.damper.flange_a)
+    connect(system.damper.flange_b, system.housing.flange)
+    # inertia of the train seen from the last shaft: sum of J_k (w_k / w_last)^2
+    J_eq = sum(J1 * (1 + k % 2) * (speed[k] / speed[-1]) ** 2 for k in range(n))
+    return system, J_eq
+
+
+@pytest.mark.parametrize("dense_max", [150, 4])
+def test_gear_train_dense_and_sparse_state_choice(monkeypatch, dense_max):
+    """A train of 30 geared inertias is one differentiated block of 29 gear equations;
+    the state choice is dense pivoted QR below ``DENSE_MAX`` equations, a sparse
+    maximum-product transversal with an LU check above it: both must give the
+    exponential spin-down with the train's equivalent inertia."""
+    from benchtwin.solver import dummy_derivatives
+    monkeypatch.setattr(dummy_derivatives, "DENSE_MAX", dense_max)
+    rtol, n = 1e-9, 30
+    if dense_max < n:  # the sparse choice must succeed on its own, without the dense fallback
+        def no_dense(*args, **kw):
+            raise AssertionError("dense fallback used")
+        monkeypatch.setattr(dummy_derivatives, "select_columns", no_dense)
+    system, J_eq = _gear_train(n)
+    res = simulate(system, 5.0, dt=0.1, rtol=rtol, atol=1e-2 * rtol)
+    w_last = W2_0 * np.exp(-D * res.t / J_eq)
+    assert np.max(np.abs(res[f"i{n - 1}.w"] - w_last)) < 10 * rtol * W2_0
+    rep = build(system).sdae.stats["index_reduction"]
+    assert len(rep["states"]) == 1 and len(rep["dummy_states"]) == n - 1
+
+
 def test_inertia_at_constant_speed_becomes_algebraic():
     """A rotor whose speed a source imposes has no state left; it drags a flywheel up to speed."""
     w_fixed, d, J_fly = 50.0, 0.2, 0.4

@@ -40,6 +40,9 @@ import casadi as ca
 import networkx as nx
 import numpy as np
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.csgraph
+import scipy.sparse.linalg
 
 from ..components.variables import lookup
 from ..errors import StructuralError
@@ -47,6 +50,8 @@ from ..errors import StructuralError
 #: a column whose part independent of the chosen ones is below this
 #: fraction of the largest column is treated as dependent
 RANK_TOL = 1e-9
+#: blocks with more equations than this are chosen by a sparse transversal
+DENSE_MAX = 150
 
 
 def select_columns(G, priority=None, tol=RANK_TOL):
@@ -100,6 +105,46 @@ def select_columns(G, priority=None, tol=RANK_TOL):
         chosen += [int(cols[p]) for p in piv[:k]]
         Q = np.linalg.qr(G[:, chosen])[0]
     return chosen
+
+
+def select_columns_sparse(G, priority=None, tol=RANK_TOL):
+    """Sparse variant of :func:`select_columns` for large blocks, or None.
+
+    A minimum-weight full matching of rows to columns (LAPJVsp), weighted
+    by priority first and by ``-log |G_ij|`` within a priority (a maximum
+    product transversal, as static pivoting in sparse LU uses), chooses the
+    columns; a sparse LU of the chosen square block confirms it is
+    non-singular. Returns None if either step fails, so the caller can fall
+    back to the dense choice.
+
+    Examples
+    --------
+    >>> select_columns_sparse([[1.0, -3.0]])
+    [1]
+    >>> select_columns_sparse([[1.0, -3.0]], priority=[0, 1])
+    [0]
+    """
+    G = scipy.sparse.coo_array(G)
+    m, n = G.shape
+    priority = np.asarray(priority if priority is not None else [0] * n, dtype=float)
+    nz = G.data != 0
+    rows, cols, a = G.row[nz], G.col[nz], np.abs(G.data[nz])
+    if a.size == 0:
+        return None
+    spread = np.log(a.max() / a)
+    big = m * (spread.max() + 1.0) + 1.0  # one priority step outweighs any pivot sizes
+    W = scipy.sparse.csr_array((big * priority[cols] + spread + 1.0, (rows, cols)), shape=(m, n))
+    try:
+        r, c = scipy.sparse.csgraph.min_weight_full_bipartite_matching(W)
+    except ValueError:  # no full matching: structurally singular
+        return None
+    chosen = [int(k) for k in c[np.argsort(r)]]
+    try:
+        lu = scipy.sparse.linalg.splu(G.tocsc()[:, chosen].tocsc())
+    except RuntimeError:  # exactly singular
+        return None
+    d = np.abs(lu.U.diagonal())
+    return chosen if d.min() > tol * d.max() else None
 
 
 def select_dummies(pr, residuals, syms, tiers, point, name=str, eq_name=str):
@@ -168,14 +213,21 @@ def _choose(rows, cols, residuals, syms, tiers, point, name, eq_name):
     J = ca.jacobian(ca.vertcat(*[residuals[i] for i in rows]), ca.vertcat(*[syms[j] for j in cols]))
     args = ca.symvar(J)
     f = ca.Function("dummy_block", [ca.vertcat(*args)] if args else [ca.SX(0, 1)], [J])
-    G = np.array(f([point(s) for s in args]), dtype=float).reshape(len(rows), len(cols))
+    D = f([point(s) for s in args])
+    r, c = D.sparsity().get_triplet()
+    G = scipy.sparse.coo_array((np.array(D.nonzeros(), dtype=float), (r, c)),
+                               shape=(len(rows), len(cols))).tocsr()
     # scale: a column by its variable's nominal value, a row by its largest entry
     nominal = np.array([abs(getattr(lookup(syms[j]), "nominal", 1.0) or 1.0) for j in cols])
-    G = G * nominal
-    rmax = np.abs(G).max(axis=1)
-    G = G / np.where(rmax > 0, rmax, 1.0)[:, None]
-    picked = select_columns(G, [tiers.get(j, 2) for j in cols])
-    if len(picked) < len(rows) or not np.all(np.isfinite(G)):
+    G = G @ scipy.sparse.diags_array(nominal)
+    rmax = np.asarray(abs(G).max(axis=1).todense()).ravel()
+    G = scipy.sparse.diags_array(1.0 / np.where(rmax > 0, rmax, 1.0)) @ G
+    prio = [tiers.get(j, 2) for j in cols]
+    finite = np.all(np.isfinite(G.data))
+    picked = select_columns_sparse(G, prio) if finite and len(rows) > DENSE_MAX else None
+    if picked is None:
+        picked = select_columns(G.toarray(), prio)
+    if len(picked) < len(rows) or not finite:
         raise StructuralError(
             "no states can be chosen: at the start values the differentiated equations "
             + "; ".join(eq_name(i) for i in rows) + " are singular with respect to "
