@@ -304,3 +304,23 @@ def test_reducer_drives_a_vehicle_to_its_road_load_speed_conserving_power():
     p_a = res["reducer.flange_a.tau"] * res["reducer.flange_a.w"]
     p_b = res["reducer.flange_b.tau"] * res["reducer.flange_b.w"]
     assert np.max(np.abs(p_a + p_b)) < 1e-8 * np.max(np.abs(p_a))
+
+
+# -- bench experiments (the examples assert their own story; run those checks here) ----
+def test_stepwise_loading_example():
+    from benchtwin.examples import engine_step_loading as ex
+    res = ex.run()
+    rows = ex.check(res)
+    assert [r[0] for r in rows] == ex.DEMAND[1:]
+    feeds = [r[1] for r in rows]
+    assert feeds == sorted(feeds)  # more load, more feed
+    assert list(ex.table(res).columns)[0] == "time_s"
+
+
+def test_frequency_control_example():
+    from benchtwin.examples import engine_frequency_control as ex
+    res = ex.run()
+    rows = ex.check(res)
+    assert [r[0] for r in rows] == ex.LOAD_LEVELS[1:]
+    # the governor's setpoint reached nominal frequency from rest
+    assert res["setpoint.y"][0] == 0.0 and res.final("setpoint.y") == pytest.approx(ex.W0)
