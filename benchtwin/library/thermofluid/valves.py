@@ -1,4 +1,4 @@
-"""Valves: a throttle driven by a signal, a check valve (events), a wax thermostat."""
+"""Valves: a throttle driven by a signal, a smooth check valve, a wax thermostat."""
 
 import casadi as ca
 
@@ -54,47 +54,49 @@ class Valve(PartialTwoPort):
 
 
 class CheckValve(PartialTwoPort):
-    """Non-return valve switched by events: open ``dp = K Q|Q|``, shut ``Q = G_leak dp``.
+    """Non-return valve, smooth: open for forward pressure, shut (leaking) for reverse.
 
-    It shuts when the flow falls through zero and opens when ``dp`` rises
-    through the cracking pressure ``dp_crack``; the gap between the two is
-    the hysteresis that keeps it from chattering. The discrete ``open``
-    (1 or 0) is the valve's state.
+    The flow is a monotone, continuously differentiable function of ``dp``::
+
+        Q = s(dp / dp_crack) dp / sqrt(K sqrt(dp^2 + dp_small^2)) + G_leak dp
+        s(x) = 3x^2 - 2x^3 on [0, 1], 0 below, 1 above
+
+    so below ``dp = 0`` only the leakage ``G_leak dp`` flows, above
+    ``dp_crack`` the valve is a quadratic loss ``dp = K Q|Q|``, and it
+    opens gradually in between. (An event-switched valve stalls the event
+    locator at the sqrt-shaped flow zero of a pump-driven circuit; the
+    smooth law needs no events.)
 
     Parameters
     ----------
     K : float, Pa s2/m6, (0, 1e16]
         Loss coefficient when open.
-    dp_crack : float, Pa, [0, 1e7]
-        Opening pressure difference (default 1000 Pa).
+    dp_crack : float, Pa, (0, 1e7]
+        Pressure difference at which it is fully open (default 1000 Pa).
     G_leak : float, m3/(s Pa), [0, 1e-3]
-        Leakage conductance when shut (default 1e-12).
-    open_start : bool
+        Leakage conductance (default 1e-12).
     """
 
-    def __init__(self, name, *, K, dp_crack=1e3, G_leak=1e-12, open_start=True,
-                 medium=WATER_GLYCOL, V_flow_small=V_FLOW_SMALL):
+    def __init__(self, name, *, K, dp_crack=1e3, G_leak=1e-12, medium=WATER_GLYCOL,
+                 dp_small=1.0):
         super().__init__(name, medium)
         self.K = self.parameter("K", K, unit="Pa.s2/m6", min=1e-12, max=1e16)
-        self.dp_crack = self.parameter("dp_crack", dp_crack, unit="Pa", min=0.0, max=1e7,
-                                       description="cracking pressure")
+        self.dp_crack = self.parameter("dp_crack", dp_crack, unit="Pa", min=1e-6, max=1e7,
+                                       description="pressure difference fully open")
         self.G_leak = self.parameter("G_leak", G_leak, unit="m3/(s.Pa)", min=0.0, max=1e-3,
                                      description="leakage conductance when shut")
-        self.V_flow_small = float(V_flow_small)
+        self.dp_small = float(dp_small)
         self.V_flow = self.variable("V_flow", unit="m3/s", nominal=1e-3)
-        self.open = self.discrete("open", start=1.0 if open_start else 0.0,
-                                  description="1 open, 0 shut")
-        self.event(self.V_flow, direction=-1, update={self.open: 0.0}, label="flow reverses: shut")
-        self.event(self.dp - self.dp_crack, direction=+1, update={self.open: 1.0},
-                   label="cracking pressure reached: open")
+        self.opening = self.variable("opening", unit="1", start=1.0,
+                                     description="0 shut to 1 fully open")
 
     def equations(self):
-        law_open = self.dp - quadratic_loss(self.K, self.V_flow, self.V_flow_small)
-        law_shut = self.V_flow - self.G_leak * self.dp
+        dp = self.dp
+        q_open = dp / ca.sqrt(self.K * ca.sqrt(dp * dp + self.dp_small ** 2))
         return PartialTwoPort.equations(self) + self.isenthalpic() + [
             self.V_flow == self.m_flow / self.medium.rho(),
-            # scaled so both laws are in Pa
-            self.open * law_open + (1.0 - self.open) * law_shut / (self.G_leak + 1e-12) == 0,
+            self.opening == smoothstep(dp / self.dp_crack),
+            self.V_flow == self.opening * q_open + self.G_leak * dp,
         ]
 
 
