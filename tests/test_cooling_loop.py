@@ -139,3 +139,30 @@ def test_hose_heat_loss_variant_loses_heat_to_ambient():
     lossy = cooling_loop.run(df, system=cooling_loop.build(hose_heat_loss=True, UA_hose=20.0))
     assert lossy["jacket.T"][-1] < base["jacket.T"][-1]
     assert lossy["ambient.port.Q_flow"][-1] > 0  # heat flows into the surroundings
+
+
+def test_pump_stop_and_restart_in_the_loop():
+    # the pump stops for 100 s: the flow is exactly zero, the jacket and block
+    # take all the heat, and the run's energy balance still closes
+    s = cooling_loop.build()
+    s.heat_in = EnergyMeter("heat_in")
+    s.rejected = EnergyMeter("rejected")
+    connect(s.heat_source.Q_flow, s.heat_in.P)
+    connect(s.radiator.Q_flow, s.rejected.P)
+    t = np.arange(0.0, 1201.0, 1.0)
+    df = pd.DataFrame({"time_s": t, "heat_W": 2e4, "air_mass_flow_kg_s": 1.0,
+                       "pump_speed_rpm": np.where((t >= 300) & (t < 400), 0.0, 2500.0)})
+    res = cooling_loop.run(df, system=s)
+    stop = (t >= 300) & (t < 400)
+    assert np.max(np.abs(res["pump.V_flow"][stop])) < 1e-12
+    C_block = s.jacket.parameters["C_block"].value
+    C_cool = 1050.0 * 3e-3 * 3500.0
+    E = C_block * res["jacket.T_block"] + C_cool * res["jacket.T"]
+    # 99 s of 20 kW; the smooth upwind switch exchanges 5e-7 kg/s at zero flow
+    # (0.1 W at 70 K difference), 5e-6 of the heat
+    assert E[399] - E[300] == pytest.approx(2e4 * 99.0, rel=1e-4)
+    assert np.all(np.isfinite(res["jacket.T"])) and np.max(res["jacket.T_block"]) < 420.0
+    imbalance = res["heat_in.E"][-1] - res["rejected.E"][-1] - cooling_loop.stored_energy(res, s)[-1]
+    assert abs(imbalance) < 1e-6 * res["heat_in.E"][-1]
+    # after the restart the hot slug reaches the radiator: its outlet warms
+    assert res["radiator.T"][420] > res["radiator.T"][299]
