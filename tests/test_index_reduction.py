@@ -267,7 +267,8 @@ def test_inertia_at_constant_speed_becomes_algebraic():
     w_fly = w_fixed * (1 - np.exp(-d * res.t / J_fly))
     assert np.max(np.abs(res["flywheel.w"] - w_fly)) < 10 * rtol * w_fixed
     # the rotor does not accelerate: the motor's torque all goes through the coupling
-    assert np.max(np.abs(res["rotor.flange_a.tau"] - d * (w_fixed - w_fly))) < 10 * rtol * d * w_fixed
+    tau_motor = d * (w_fixed - w_fly)
+    assert np.max(np.abs(res["rotor.flange_a.tau"] - tau_motor)) < 10 * rtol * d * w_fixed
     rep = build(system).sdae.stats["index_reduction"]
     assert rep["states"] == ["flywheel.w"] and rep["dummy_states"] == ["rotor.w"]
 
@@ -506,3 +507,10 @@ def test_pantelides_rounds_match_the_textbook_algorithm():
         assert all(r.derivative[j] is None and j in r.rows[i] for i, j in r.matching.items())
         seen_high_index += max(expected) > 0
     assert seen_high_index > 30  # the sample exercises the differentiation, not only matching
+
+
+def test_structurally_singular_graph_is_a_named_error():
+    from benchtwin.solver.pantelides import pantelides
+    # two equations that both constrain the state x only: no differentiation helps
+    with pytest.raises(StructuralError, match="(spring law|stop) still cannot be matched after 20"):
+        pantelides([[0], [0]], [1, None], name=lambda i: ["spring law", "stop"][i])

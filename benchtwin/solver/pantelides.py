@@ -81,7 +81,7 @@ class PantelidesResult:
         return n
 
 
-def pantelides(rows, derivative, max_differentiations=MAX_DIFFERENTIATIONS):
+def pantelides(rows, derivative, max_differentiations=MAX_DIFFERENTIATIONS, name=str):
     """Find the equations to differentiate so that an index-1 matching exists.
 
     A variable is a candidate for matching only if it is a highest
@@ -105,6 +105,8 @@ def pantelides(rows, derivative, max_differentiations=MAX_DIFFERENTIATIONS):
         ``derivative[j]``: the variable that is ``der(variable j)``.
     max_differentiations : int
         Bound on how often one equation is differentiated.
+    name : callable
+        Name of a given equation (by index) for the error message.
 
     Returns
     -------
@@ -151,8 +153,11 @@ def pantelides(rows, derivative, max_differentiations=MAX_DIFFERENTIATIONS):
         eqs, vars_ = _alternating_reach(unmatched, cand, matching)
         worst = max(eqs, key=lambda i: level[i])
         if level[worst] >= max_differentiations:
+            root = worst
+            while eq_parent[root] is not None:
+                root = eq_parent[root]
             raise StructuralError(
-                f"equation {worst} still cannot be matched after {level[worst]} "
+                f"{name(root)} still cannot be matched after {level[worst]} "
                 "differentiations", hint="the system is structurally singular; check the "
                 "equations that constrain the same states")
         for j in vars_:
@@ -288,7 +293,8 @@ def reduce_index(equations, states, algebraic, flat):
     for chain in chains:
         for a, b in zip(chain, chain[1:]):
             derivative[a] = b
-    pr = pantelides(incidence([e.residual for e in equations], var_syms), derivative)
+    pr = pantelides(incidence([e.residual for e in equations], var_syms), derivative,
+                    name=lambda i: _eq_name(equations[i]))
 
     # the new variables: derivatives of existing ones, created in order
     lower = {d: j for j, d in enumerate(pr.derivative) if d is not None}
