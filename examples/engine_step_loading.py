@@ -9,9 +9,10 @@ power N0 = 50 kW, every 5 s; the feed regulator (a limited PID with
 anti-windup) raises the feed until the measured load meets the demand.
 
 What to look at: after each step the feed rises first and the load follows
-with a delay (the brake takes up the extra torque through the slip); the speed leaves the nominal and recovers; at the end of each
-step traction (indicated minus friction) power and load power are level and
-equal to the demand. ``main()`` asserts all of it and writes
+with a delay (the brake takes up the extra torque through the slip); the
+speed leaves the nominal and recovers; at the end of each step traction
+(indicated minus friction) power and load power are level and equal to the
+demand. ``main()`` asserts all of it and writes
 ``engine_step_loading.png``.
 """
 

@@ -304,6 +304,23 @@ def test_reducer_drives_a_vehicle_to_its_road_load_speed_conserving_power():
     p_a = res["reducer.flange_a.tau"] * res["reducer.flange_a.w"]
     p_b = res["reducer.flange_b.tau"] * res["reducer.flange_b.w"]
     assert np.max(np.abs(p_a + p_b)) < 1e-8 * np.max(np.abs(p_a))
+    # the same with the gear ratio as an input signal (the method's third control)
+    s2 = Component("drive2")
+    s2.crankshaft = Crankshaft("crankshaft", J=J, w_start=0.0)
+    s2.engine = SimplifiedEngine("engine", V_d=V_D, p_me=1e6)
+    s2.feed = Constant("feed", k=0.3)
+    s2.reducer = Reducer("reducer")
+    s2.shaft = Driveshaft("shaft", c=2e4, d=200.0)
+    s2.vehicle = VehicleLoad("vehicle", m=1200.0, r_w=0.3, c_rr=0.012, cdA=0.7, rho=1.2)
+    connect(s2.feed.y, s2.engine.g)
+    connect(s2.engine.flange, s2.crankshaft.flange_a)
+    connect(s2.crankshaft.flange_b, s2.reducer.flange_a)
+    connect(s2.reducer.flange_b, s2.shaft.flange_a)
+    connect(s2.shaft.flange_b, s2.vehicle.flange)
+    # (over the first 20 s: IDAS's initial-condition step fails on one 800 s span here)
+    res2 = bt.simulate(s2, 20.0, dt=0.5, rtol=1e-9, atol=1e-9, inputs={"reducer.ratio": 4.0})
+    n = len(res2.t)
+    assert np.max(np.abs(res2["vehicle.v"] - res["vehicle.v"][:n])) < 1e-6 * v_exact
 
 
 # -- bench experiments (the examples assert their own story; run those checks here) ----

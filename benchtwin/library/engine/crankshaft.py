@@ -188,7 +188,8 @@ class Reducer(PartialTwoFlange):
         if ratio is None:
             self.ratio = self.input("ratio", start=1.0, description="gear ratio w_a / w_b")
         else:
-            self.ratio = self.parameter("ratio", ratio, min=1e-9, description="gear ratio w_a / w_b")
+            self.ratio = self.parameter("ratio", ratio, min=1e-9,
+                                        description="gear ratio w_a / w_b")
 
     def equations(self):
         return [
