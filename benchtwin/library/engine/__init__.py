@@ -13,6 +13,18 @@ from .friction import (ChenFlynnFriction, CoulombFriction, StribeckFriction, Vis
                        mep_to_torque, stribeck_coefficient)
 from .simplified import SimplifiedEngine, reference_pressure, run_up_time
 
+# gas side: cylinders, gas path, mixture, exhaust
+from .cylinder import CYCLE, PartialCylinder, cylinder_volume
+from .cylinder_diagram import DiagramCylinder, IndicatorDiagram
+from .cylinder_physical import PhysicalCylinder
+from .exhaust import ExhaustKinetics, equilibrium_fractions, no_rate, zeldovich_constants
+from .gas import AIR, BURNED, ENGINE_GAS, GasMixture, IdealGas
+from .knock import douaud_eyzat_delay, knock_onset
+from .manifold import GasBoundary, Manifold, PrescribedGasBoundary
+from .mixture import FuelInjector, LambdaInjector
+from .throttle import Orifice, Throttle
+from .valves import choked_mass_flow, orifice_mass_flow, valve_lift
+
 __all__ = [
     # mechanical side and bench
     "Crankshaft", "Flywheel", "Reducer", "Driveshaft", "VehicleLoad", "cylinder_phases",
@@ -21,4 +33,11 @@ __all__ = [
     "andrade_viscosity", "andrade_fit", "hersey_number", "stribeck_coefficient",
     "chen_flynn_fmep", "mep_to_torque", "AsynchronousMachine", "DynamicBrake",
     "SimplifiedEngine", "reference_pressure", "run_up_time",
+    # gas side: cylinders, gas path, mixture, exhaust
+    "PartialCylinder", "DiagramCylinder", "IndicatorDiagram", "PhysicalCylinder", "CYCLE",
+    "cylinder_volume", "IdealGas", "GasMixture", "AIR", "BURNED", "ENGINE_GAS", "Manifold",
+    "GasBoundary", "PrescribedGasBoundary", "Throttle", "Orifice", "FuelInjector",
+    "LambdaInjector", "ExhaustKinetics", "equilibrium_fractions", "no_rate",
+    "zeldovich_constants", "douaud_eyzat_delay", "knock_onset", "orifice_mass_flow",
+    "choked_mass_flow", "valve_lift",
 ]

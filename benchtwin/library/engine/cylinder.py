@@ -30,6 +30,7 @@ import math
 import casadi as ca
 
 from ...components import GAS, ROTATIONAL, THERMAL, Component, der
+from ...errors import ModelDefinitionError
 from .crankshaft import piston_position, piston_velocity
 from .valves import wrap_angle
 
@@ -70,8 +71,9 @@ class PartialCylinder(Component):
                  p_crankcase=1.0e5):
         super().__init__(name)
         if not conrod > stroke / 2.0:
-            raise ValueError(f"{name}: conrod must be longer than stroke/2 "
-                             f"({stroke / 2.0} m), got {conrod} m")
+            raise ModelDefinitionError(f"{name}: conrod must be longer than stroke/2 "
+                                       f"({stroke / 2.0} m), got {conrod} m",
+                                       hint="give the rod length centre to centre, in m")
         self.intake = self.port("intake", GAS, description="to the intake manifold")
         self.exhaust = self.port("exhaust", GAS, description="to the exhaust manifold")
         self.flange = self.port("flange", ROTATIONAL, description="crankpin")

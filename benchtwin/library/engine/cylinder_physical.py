@@ -22,8 +22,9 @@ leaves in the clearance volume.
 End gas: its temperature ``T_unburned`` and the motored pressure
 ``p_motored`` (Woschni) follow the mixture outside the combustion window
 (relaxation at ``RELAX`` per radian) and compress isentropically inside it.
-The Livengood-Wu integral runs from inlet valve closure to the end of the
-burn (``spark + burn_duration``), is held until exhaust valve opening and
+The Livengood-Wu integral runs from inlet valve closure until the Wiebe
+curve reaches 90 % burned (later the end gas is too small to matter), is
+held until exhaust valve opening and
 decays to zero during gas exchange. When it passes 1 while fuel is left,
 the rest burns at ``knock_rate`` per radian: the self-ignition (knock) cycle.
 """
@@ -176,8 +177,10 @@ class PhysicalCylinder(PartialCylinder):
         # combustion: Wiebe hazard on the unburned fuel, plus self-ignition
         burning = _in_window(phi, self.spark * rad, self.evo * rad)
         closed = _in_window(phi, self.ivc * rad, self.evo * rad)
-        # the Livengood-Wu integral runs from IVC until the flame has consumed the end gas
-        induction = _in_window(phi, self.ivc * rad, (self.spark + self.burn_duration) * rad)
+        # the Livengood-Wu integral runs from IVC until 90 % of the charge is burned
+        # (Wiebe: x_b = 0.9 at s90 = (ln 10 / a)^(1 / (m + 1)) of the burn duration)
+        s90 = (math.log(10.0) / self.wiebe_a) ** (1.0 / (self.wiebe_m + 1.0))
+        induction = _in_window(phi, self.ivc * rad, (self.spark + s90 * self.burn_duration) * rad)
         knock = ca.fmin(ca.fmax((self.knock_integral - 1.0) / KNOCK_RAMP, 0.0), 1.0) * burning
         hazard = wiebe_hazard(phi, self.spark * rad, self.burn_duration * rad, self.wiebe_a,
                               self.wiebe_m) + self.knock_rate * knock

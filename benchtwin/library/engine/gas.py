@@ -28,6 +28,8 @@ import math
 
 import casadi as ca
 
+from ...errors import ModelDefinitionError
+
 #: universal gas constant, J/(mol K)
 R_UNIVERSAL = 8.314462618
 #: standard-state pressure of the NASA polynomials, Pa
@@ -131,8 +133,9 @@ class IdealGas:
 
     def __init__(self, name, R, cp_a, cp_b=0.0):
         if not R > 0 or not cp_a > R or cp_b < 0:
-            raise ValueError(f"IdealGas {name}: need R > 0, cp_a > R and cp_b >= 0, "
-                             f"got R={R}, cp_a={cp_a}, cp_b={cp_b}")
+            raise ModelDefinitionError(f"IdealGas {name}: need R > 0, cp_a > R and cp_b >= 0, "
+                                       f"got R={R}, cp_a={cp_a}, cp_b={cp_b}",
+                                       hint="give R and cp in J/(kg K), cp_b in J/(kg K2)")
         self.name, self.R, self.cp_a, self.cp_b = name, float(R), float(cp_a), float(cp_b)
 
     @classmethod
@@ -236,9 +239,9 @@ BURNED_MOLES = {"CO2": 8.0, "H2O": 9.0, "N2": 47.0}
 AIR_FIT_RANGE = (250.0, 1200.0)
 BURNED_FIT_RANGE = (600.0, 3000.0)
 #: fresh charge (dry air): ``mixture_fit(AIR_MOLES, *AIR_FIT_RANGE)``, within 1.3 %
-AIR = IdealGas("air", 288.193, 940.338, 0.205887)
+AIR = IdealGas("air", 288.193, 940.399, 0.205811)
 #: stoichiometric burned gas of iso-octane: ``mixture_fit(BURNED_MOLES, *BURNED_FIT_RANGE)``,
 #: within 6.5 % at 600 K and 3.3 % over 1000-3000 K
-BURNED = IdealGas("burned", 290.645, 1152.705, 0.132445)
+BURNED = IdealGas("burned", 290.645, 1152.547, 0.132487)
 #: the default cylinder medium
 ENGINE_GAS = GasMixture(AIR, BURNED)

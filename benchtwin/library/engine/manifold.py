@@ -18,6 +18,7 @@ volume's own where it flows out.
 import casadi as ca
 
 from ...components import GAS, Component, der
+from ...errors import ModelDefinitionError
 from .gas import AIR
 
 
@@ -42,7 +43,8 @@ class Manifold(Component):
                  Z_start=0.0):
         super().__init__(name)
         if int(n_ports) != n_ports or n_ports < 1:
-            raise ValueError(f"{name}: n_ports must be a positive integer, got {n_ports}")
+            raise ModelDefinitionError(f"{name}: n_ports must be a positive integer, got {n_ports}",
+                                       hint="one port per connected branch")
         self.gas = gas
         self.gas_ports = [self.port(f"port_{k + 1}", GAS) for k in range(int(n_ports))]
         self.Vol = self.parameter("V", V, unit="m3", min=1e-9, description="volume")
