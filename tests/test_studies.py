@@ -107,3 +107,42 @@ def test_killed_study_resumes_without_redoing_finished_cases(tmp_path):
     for name, mtime in finished.items():
         assert (store / name).stat().st_mtime_ns == mtime  # kept, not redone
     assert np.allclose(res["T_end"], analytic_final(cases["wall.G"], 10.0), atol=1e-5)
+
+
+@pytest.mark.slow
+def test_cooling_loop_monte_carlo_same_everywhere():
+    """200 cases with tolerances on radiator UA, pump head and heat input."""
+    distributed = pytest.importorskip("dask.distributed")
+    from benchtwin import Table
+    from benchtwin.examples import cooling_loop
+    from benchtwin.studies import ScaledInputs
+    ref = cooling_loop.reference()
+    t = ref["time_s"].to_numpy()[::10]
+    base = {name: Table(ref["time_s"].to_numpy(), ref[col].to_numpy(), "zoh")
+            for name, col in cooling_loop.INPUTS.items()}
+    cases = random_draws(200, 2026, **{"radiator.UA": ("normal", 1800.0, 90.0),
+                                       "pump.H0": ("normal", 14.0, 0.5),
+                                       "heat_scale": ("normal", 1.0, 0.03)})
+    system = cooling_loop.build()
+    metrics = {"T_engine_end": "jacket.T", "T_block_end": "jacket.T_block", "Q_end": "pump.V_flow"}
+
+    def study():
+        return Study(system, cases, t_end=float(t[-1]), t=t,
+                     inputs=ScaledInputs(base, {"heat": "heat_scale"}), metrics=metrics,
+                     rtol=1e-8, atol=1e-8)
+
+    inline = study().run(executor="inline", progress=False)
+    pooled = study().run(executor="process", workers=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        on_dask = study().run(executor=client.get_executor(), progress=False)
+    assert (inline["status"] == "ok").all() and len(inline) == 200
+    for col in metrics:
+        np.testing.assert_array_equal(inline[col], pooled[col])
+        np.testing.assert_array_equal(inline[col], on_dask[col])
+    # physics: more heat -> hotter engine; larger radiator -> cooler (rank correlations)
+    assert inline["T_engine_end"].corr(inline["heat_scale"], method="spearman") > 0.5
+    assert inline["T_engine_end"].corr(inline["radiator.UA"], method="spearman") < -0.1
+    # flow depends on pump head only: Q^2 (kH + K_loop / (rho g)) = H0 (n/n0)^2
+    assert inline["Q_end"].corr(inline["pump.H0"], method="spearman") > 0.99

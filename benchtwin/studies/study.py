@@ -33,6 +33,41 @@ class StudySpec:
     atol: float = 1e-8
 
 
+class ScaledInputs:
+    """Inputs whose values are scaled per case: a tolerance on a tabulated input.
+
+    ``ScaledInputs({"heat": Table(...)}, {"heat": "heat_scale"})`` multiplies the
+    heat table by each case's ``heat_scale`` column. Picklable, so it travels to
+    process pools and Dask workers.
+    """
+
+    def __init__(self, base, scales):
+        self.base = dict(base)
+        self.scales = dict(scales)
+
+    def __call__(self, values):
+        from ..solver.inputs import Table
+        out = dict(self.base)
+        for name, column in self.scales.items():
+            k = values.get(column, 1.0)
+            spec = out[name]
+            if isinstance(spec, Table):
+                out[name] = Table(spec.t, spec.v * k, spec.kind)
+            elif callable(spec):
+                out[name] = _Scaled(spec, k)
+            else:
+                out[name] = float(spec) * k
+        return out
+
+
+class _Scaled:
+    def __init__(self, f, k):
+        self.f, self.k = f, k
+
+    def __call__(self, t):
+        return self.k * self.f(t)
+
+
 class Study:
     """A set of cases of one system.
 
