@@ -13,6 +13,7 @@ data). Node and edge attributes are strings and numbers only, so every
 format keeps all of them.
 """
 
+import functools
 import inspect
 import json
 import os
@@ -134,16 +135,8 @@ def equation_graph(sdae):
 
 def _equation_text(residual):
     """``residual`` and ``equation`` (lhs = rhs) as text in variable paths."""
-    import sympy as sp
-
-    from .latex import equation_sympy, to_sympy
-    try:
-        eq = equation_sympy(residual)
-        return {"residual": sp.sstr(to_sympy(residual), full_prec=False),
-                "equation": f"{sp.sstr(eq.lhs, full_prec=False)} = "
-                            f"{sp.sstr(eq.rhs, full_prec=False)}"}
-    except Exception:  # printing must never stop an export; CasADi's text is still exact
-        return {"residual": str(residual), "equation": f"0 = {residual}"}
+    from .latex import equation_text, to_text
+    return {"residual": to_text(residual), "equation": equation_text(residual)}
 
 
 def block_unknowns(sdae):
@@ -253,6 +246,7 @@ def _provenance(e, comps, flat):
             "source": _source_of(type(comp)) if e.kind in ("component", "derived") else ""}
 
 
+@functools.lru_cache(maxsize=None)
 def _source_of(cls):
     """``file:line`` of the ``equations()`` method ``cls`` uses."""
     func = getattr(cls, "equations", None)

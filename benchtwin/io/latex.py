@@ -31,6 +31,7 @@ GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "
          "Sigma", "Phi", "Psi", "Omega"}
 
 TIME = sp.Symbol("time")
+_TIME_HASH = time.element_hash()
 
 
 # -- SX -> sympy ------------------------------------------------------------------
@@ -42,7 +43,7 @@ def symbol_path(sym):
     signal variable it drives stay distinct), time is ``time``; a symbol
     benchtwin did not declare keeps its CasADi name.
     """
-    if sym.is_symbolic() and ca.is_equal(sym, time):
+    if sym.element_hash() == _TIME_HASH:
         return "time"
     decl = lookup(sym)
     if decl is None:
@@ -187,6 +188,94 @@ def equation_sympy(residual, symbol=None):
     else:
         lhs, rhs = to_sympy(r, symbol), sp.Integer(0)
     return sp.Eq(lhs, rhs, evaluate=False)
+
+
+# -- SX -> plain text (fast, no sympy) ----------------------------------------------
+_INFIX = {ca.OP_ADD: (" + ", 60), ca.OP_SUB: (" - ", 60), ca.OP_MUL: ("*", 70),
+          ca.OP_DIV: ("/", 70), ca.OP_POW: ("^", 90), ca.OP_CONSTPOW: ("^", 90),
+          ca.OP_LT: (" < ", 50), ca.OP_LE: (" <= ", 50), ca.OP_EQ: (" == ", 50),
+          ca.OP_NE: (" != ", 50), ca.OP_AND: (" && ", 30), ca.OP_OR: (" || ", 20)}
+_CALL = {ca.OP_EXP: "exp", ca.OP_LOG: "log", ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin",
+         ca.OP_COS: "cos", ca.OP_TAN: "tan", ca.OP_ASIN: "asin", ca.OP_ACOS: "acos",
+         ca.OP_ATAN: "atan", ca.OP_SINH: "sinh", ca.OP_COSH: "cosh", ca.OP_TANH: "tanh",
+         ca.OP_ASINH: "asinh", ca.OP_ACOSH: "acosh", ca.OP_ATANH: "atanh", ca.OP_FABS: "abs",
+         ca.OP_SIGN: "sign", ca.OP_FLOOR: "floor", ca.OP_CEIL: "ceil", ca.OP_ERF: "erf",
+         ca.OP_ERFINV: "erfinv", ca.OP_LOG1P: "log1p", ca.OP_EXPM1: "expm1",
+         ca.OP_FMIN: "min", ca.OP_FMAX: "max", ca.OP_ATAN2: "atan2", ca.OP_HYPOT: "hypot",
+         ca.OP_FMOD: "fmod", ca.OP_REMAINDER: "remainder", ca.OP_COPYSIGN: "copysign",
+         ca.OP_IF_ELSE_ZERO: "if_else_zero"}
+
+
+def to_text(expr, name=symbol_path):
+    """Infix text of a scalar SX expression with variables named by path.
+
+    Much faster than going through sympy (no simplification, CasADi's own
+    term order), for graph attributes of large systems.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    >>> to_text((x - y) * (x + 2) / ca.sqrt(y) - x ** 2)
+    '(x - y)*(x + 2)/sqrt(y) - x^2'
+    """
+    expr = ca.SX(expr)
+    memo = {}  # element hash -> (text, precedence)
+    stack = [(expr, False)]
+    while stack:
+        e, ready = stack.pop()
+        h = e.element_hash()
+        if h in memo:
+            continue
+        if e.is_symbolic():
+            memo[h] = (name(e), 100)
+            continue
+        if e.is_constant():
+            v = float(e)
+            memo[h] = (f"{v:.12g}", 100 if v >= 0 else 80)
+            continue
+        deps = [e.dep(i) for i in range(e.n_dep())]
+        if not ready:
+            stack.append((e, True))
+            stack.extend((d, False) for d in deps if d.element_hash() not in memo)
+            continue
+        memo[h] = _text_node(e.op(), [memo[d.element_hash()] for d in deps])
+    return memo[expr.element_hash()][0]
+
+
+def _text_node(op, args):
+    def wrap(arg, prec, strict=False):
+        text, p = arg
+        return f"({text})" if p < prec or (strict and p == prec) else text
+    if op in _INFIX:
+        sym, prec = _INFIX[op]
+        # left-associative: the right operand of - and / needs brackets at equal precedence
+        right_strict = op in (ca.OP_SUB, ca.OP_DIV, ca.OP_POW, ca.OP_CONSTPOW)
+        left_strict = op in (ca.OP_POW, ca.OP_CONSTPOW)
+        return (wrap(args[0], prec, left_strict) + sym + wrap(args[1], prec, right_strict), prec)
+    if op == ca.OP_NEG:
+        return ("-" + wrap(args[0], 80), 80)
+    if op == ca.OP_NOT:
+        return ("!" + wrap(args[0], 80), 80)
+    if op == ca.OP_SQ:
+        return (wrap(args[0], 90, True) + "^2", 90)
+    if op == ca.OP_TWICE:
+        return ("2*" + wrap(args[0], 70), 70)
+    if op == ca.OP_INV:
+        return ("1/" + wrap(args[0], 70, True), 70)
+    if op == ca.OP_ASSIGN:
+        return args[0]
+    fname = _CALL.get(op, f"casadi_op{op}")
+    return (f"{fname}({', '.join(a[0] for a in args)})", 100)
+
+
+def equation_text(residual):
+    """``lhs = rhs`` as plain text (see :func:`to_text`) for ``0 = residual``."""
+    r = ca.SX(residual)
+    if r.numel() == 1 and not r.is_symbolic() and not r.is_constant() \
+            and r.op() == ca.OP_SUB:
+        return f"{to_text(r.dep(0))} = {to_text(r.dep(1))}"
+    return f"{to_text(r)} = 0"
 
 
 # -- printing names ---------------------------------------------------------------
