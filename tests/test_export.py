@@ -316,3 +316,15 @@ def test_latex_document_compiles(sdae, tmp_path):
                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stdout[-2000:]
     assert (tmp_path / "rc.pdf").stat().st_size > 0
+
+
+def test_plain_text_keeps_precedence():
+    from benchtwin.io.latex import to_text
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    cases = [x - (y - x), x / (y * x), (x - y) ** 2, x ** (y + 1), -(x + y) * y, 1 / (x + y),
+             2 * (x - y), x - y / (x - 2), ca.sqrt(x - y) ** 3, (x ** 2) ** y, x / y / (x + 1)]
+    f_names = {"sqrt": sp.sqrt}
+    for e in cases:
+        text = to_text(e)
+        parsed = sp.sympify(text.replace("^", "**"), locals={"x": X, "y": Y, **f_names})
+        assert sp.simplify(parsed - to_sympy(e)) == 0, text
