@@ -1,0 +1,116 @@
+"""Discrepancy discovery: where model and measurement disagree, and what is missing.
+
+``discover(system, data)`` calibrates the nominal model on measured data,
+analyses the residuals, tries the catalogue's named effects (thermostat,
+radiator fouling, pump wear, hose heat loss, Coulomb and Stribeck friction,
+...), adopts the one that clearly wins, and repeats until the residual is
+white at the noise level; where nothing in the catalogue helps it fits an
+unnamed term by sparse regression. ``discover_cli`` is what
+``benchtwin discover SYSTEM DATA.csv --json REPORT.json --plot REPORT.png``
+runs.
+
+Modules, one job each: :mod:`.data` (reading bench CSVs), :mod:`.subject`
+(columns onto the model), :mod:`.model` (predictions with exact
+sensitivities), :mod:`.calibrate` (Levenberg-Marquardt, confidence
+intervals, identifiability), :mod:`.residuals` (noise, whiteness, windows),
+:mod:`.catalogue` and :mod:`.effects` (the named hypotheses),
+:mod:`.regression` (the unnamed term), :mod:`.workflow` (the iteration),
+:mod:`.report` (REPORT.json and plots).
+"""
+
+from .catalogue import all_effects, catalogue
+from .data import Measurement, read_measurement
+
+__all__ = ["discover", "discover_cli", "read_measurement", "Measurement", "catalogue",
+           "all_effects"]
+
+
+def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=False, **kw):
+    """Run the discrepancy workflow.
+
+    Parameters
+    ----------
+    system : str or module
+        A bundled example name (``"cooling_loop"``, ``"engine_coastdown"``),
+        the path of a Python file following the example convention, or an
+        example module.
+    data : str or pandas.DataFrame
+        Measured data: a ``time_s`` column, the system's input columns and
+        measured columns (matched to model variables; see :mod:`.subject`).
+    mapping : dict column -> variable, optional
+        Explicit column mapping (``"flow_m3_s": "pump.V_flow"``, or
+        ``"variable*gain"``).
+    holdout : float
+        Fraction of the record kept out of every fit, to check the adopted
+        model on data it has not seen.
+    profile : dict, optional
+        Overrides the system's discovery profile (``uncertain``, ``effects``).
+    verbose : bool
+        Print the progress.
+    **kw
+        Passed to :class:`~.workflow.Workflow` (``min_gain``, ``margin``,
+        ``max_effects``, ``rtol``, ``regression``).
+
+    Returns
+    -------
+    Discovery
+        With ``.report`` the REPORT.json content as a dict (``verdict``,
+        ``added``, ``rms_before``, ``rms_after``, ``noise``, ``windows``,
+        ``candidates``, ``effects``...).
+    """
+    from ..io.examples import example_name, load_example
+    from .data import header
+    from .report import build_report
+    from .subject import make_subject
+    from .systems import profile_for
+    from .workflow import Workflow
+    if isinstance(system, str):
+        module, name = load_example(system), example_name(system)
+    else:
+        module, name = system, getattr(system, "__name__", "system").rsplit(".", 1)[-1]
+    columns = header(data)
+    prof = profile if profile is not None else profile_for(name, module)
+    sample = _first_rows(data, 200)
+    subject = make_subject(module, name, columns, mapping, prof, sample)
+    meas = read_measurement(data, subject.input_columns, subject.output_columns,
+                            subject.time_column)
+    result = Workflow(subject, meas, holdout=holdout, verbose=verbose, **kw).run()
+    result.report = build_report(result)
+    return result
+
+
+def discover_cli(system, data_path, json_path, plot_path, mapping=None):
+    """``benchtwin discover``: run :func:`discover`, write REPORT.json and the plot.
+
+    Parameters
+    ----------
+    system : str
+        Bundled example name or Python file.
+    data_path : str
+        Measured CSV.
+    json_path, plot_path : str
+        Where to write the report and the figure (``plot_path`` None: no plot).
+    mapping : dict column -> variable, optional
+
+    Returns
+    -------
+    dict
+        The report.
+    """
+    from .report import write_json, write_plot
+    result = discover(system, data_path, mapping=mapping or None)
+    write_json(result.report, json_path)
+    if plot_path:
+        write_plot(result, plot_path)
+    return result.report
+
+
+def _first_rows(data, n):
+    import pandas as pd
+    from .data import DataFileError  # noqa: F401 -- read errors surface in read_measurement
+    try:
+        frame = data if isinstance(data, pd.DataFrame) else pd.read_csv(data, nrows=n)
+        frame = frame.apply(pd.to_numeric, errors="coerce")
+        return {str(c).strip(): frame[c].to_numpy(dtype=float)[:n] for c in frame.columns}
+    except Exception:  # noqa: BLE001 -- a bad file is reported properly by read_measurement
+        return None

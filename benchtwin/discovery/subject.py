@@ -1,0 +1,232 @@
+"""The system under study: how to build it and how the CSV columns map onto it.
+
+A :class:`Subject` wraps an example module (``build(**options)``): which
+CSV columns are its inputs (``column = gain * input``), which are measured
+outputs (``column = gain * variable``), which of its parameters are uncertain
+(calibrated in the nominal model) and which catalogue effects to consider.
+
+Where the columns come from, in order:
+
+1. ``--map column=variable`` (``variable*gain`` for a unit factor), for
+   inputs and outputs alike;
+2. the example's ``INPUTS`` dict (input path -> column) and its
+   ``table(res)``: the published columns are matched to the result's
+   variables by a short simulation (a column that is ``gain * variable`` at
+   every sample, gain 1 preferred);
+3. a column named like an input or variable, with or without its unit suffix.
+
+Bundled examples also carry a discovery profile (:mod:`.systems`): the
+uncertain parameters and the effects that make sense for them. A user file
+may define ``DISCOVERY = {"uncertain": [...], "effects": [...]}``.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .model import Channel, Free
+
+UNIT_SUFFIXES = ("_K", "_W", "_rpm", "_kg_s", "_m3_s", "_rad_s", "_Pa", "_s", "_m", "_N_m")
+
+
+@dataclass
+class Subject:
+    """A system, its measured columns and its discovery profile.
+
+    Attributes
+    ----------
+    name : str
+    module : module
+        The example module (``build(**options)``).
+    inputs : list of Channel (column, input path, gain)
+    outputs : list of Channel (column, variable path, gain)
+    uncertain : list of Free
+        Calibrated in every model, the nominal one included.
+    effects : list of str or None
+        Catalogue effects to try (None: every effect that attaches).
+    options : dict
+        Build options of the nominal model.
+    """
+
+    name: str
+    module: object
+    inputs: list
+    outputs: list
+    uncertain: list = field(default_factory=list)
+    effects: list = None
+    options: dict = field(default_factory=dict)
+    time_column: str = "time_s"
+    _nominal: object = None
+
+    def build(self, options=None):
+        """A fresh component tree with the nominal options updated by ``options``."""
+        return self.module.build(**dict(self.options, **(options or {})))
+
+    @property
+    def nominal(self):
+        """The nominal component tree (built once; for finding attachment points)."""
+        if self._nominal is None:
+            self._nominal = self.build()
+        return self._nominal
+
+    @property
+    def input_columns(self):
+        return [ch.column for ch in self.inputs]
+
+    @property
+    def output_columns(self):
+        return [ch.column for ch in self.outputs]
+
+    def input_matrix(self, measurement, csys):
+        """Inputs per sample in model units, rows in the order of ``csys.info.u_paths``."""
+        info = csys.info
+        U = np.tile(np.asarray(info.u_start, float)[:, None], (1, len(measurement.t)))
+        for ch in self.inputs:
+            if ch.path not in info.u_paths:
+                raise InputError(f"column {ch.column!r} is mapped to {ch.path!r}, which is not "
+                                 f"an input of {self.name}; inputs: {', '.join(info.u_paths)}",
+                                 hint="map input columns to the system's input names")
+            U[info.u_paths.index(ch.path)] = measurement.inputs[ch.column] / ch.gain
+        return U
+
+
+def parse_mapping(mapping):
+    """``{column: "path"}`` or ``{column: "path*gain"}`` -> ``{column: (path, gain)}``."""
+    out = {}
+    for col, spec in (mapping or {}).items():
+        path, _, gain = str(spec).partition("*")
+        try:
+            g = float(gain) if gain else 1.0
+        except ValueError:
+            raise InputError(f"--map {col}={spec}: {gain!r} is not a number",
+                             hint="write --map column=variable or column=variable*gain") from None
+        out[col] = (path.strip(), g)
+    return out
+
+
+def make_subject(module, name, columns, mapping=None, profile=None, sample=None):
+    """Map the CSV ``columns`` onto ``module``'s system.
+
+    Parameters
+    ----------
+    module : module with ``build(**options)``
+    name : str
+    columns : list of str
+        Header of the data file.
+    sample : dict column -> ndarray, optional
+        The first rows of the data: their inputs drive the probe simulation
+        that matches ``table(res)`` columns to variables.
+    mapping : dict column -> "path" or "path*gain", optional
+    profile : dict, optional
+        ``uncertain`` (list of Free), ``effects`` (ids), ``options``.
+
+    Returns
+    -------
+    Subject
+    """
+    from .. import build as compile_system
+    profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
+    time_column = profile.get("time_column", "time_s")
+    if time_column not in columns:
+        raise InputError(f"the data has no time column {time_column!r}",
+                         hint="name the time column time_s (seconds)")
+    system = module.build(**profile.get("options", {}))
+    csys = compile_system(system)
+    u_paths = list(csys.info.u_paths)
+    given = parse_mapping(mapping)
+    inputs, outputs = [], []
+    for col, (path, gain) in given.items():
+        if col not in columns:
+            raise InputError(f"--map names column {col!r}, which the data file lacks; "
+                             f"its columns: {', '.join(columns)}")
+        (inputs if path in u_paths else outputs).append(Channel(col, path, gain))
+    mapped = set(given)
+    # inputs declared by the example (input path -> column)
+    for path, col in (getattr(module, "INPUTS", None) or {}).items():
+        if col in columns and col not in mapped and path in u_paths:
+            inputs.append(Channel(col, path, 1.0))
+            mapped.add(col)
+    for col in columns:
+        if col in mapped or col == time_column:
+            continue
+        base = strip_unit(col)
+        if base in u_paths or col in u_paths:
+            inputs.append(Channel(col, base if base in u_paths else col, 1.0))
+            mapped.add(col)
+    missing = [u for u in u_paths if u not in {ch.path for ch in inputs}]
+    if missing and len(columns) > 1:
+        raise InputError(f"no data column holds input {missing[0]!r} of {name}",
+                         hint=f"add a column for it, or map one with --map COLUMN={missing[0]}")
+    rest = [c for c in columns if c not in mapped and c != time_column]
+    outputs += _outputs_by_name(csys, rest)
+    rest = [c for c in rest if c not in {ch.column for ch in outputs}]
+    if rest and callable(getattr(module, "table", None)):
+        outputs += _outputs_from_table(module, csys, inputs, rest, sample, time_column)
+    if not outputs:
+        raise InputError(f"none of the columns {', '.join(rest) or '(none)'} could be matched "
+                         f"to a variable of {name}",
+                         hint="map measured columns with --map COLUMN=component.variable")
+    return Subject(name, module, inputs, outputs, list(profile.get("uncertain", [])),
+                   profile.get("effects"), dict(profile.get("options", {})), time_column)
+
+
+def strip_unit(column):
+    for suffix in UNIT_SUFFIXES:
+        if column.endswith(suffix):
+            return column[:-len(suffix)]
+    return column
+
+
+def _outputs_by_name(csys, columns):
+    paths = set(csys.output_paths)
+    out = []
+    for col in columns:
+        for cand in (col, strip_unit(col)):
+            if cand in paths:
+                out.append(Channel(col, cand, 1.0))
+                break
+    return out
+
+
+def _outputs_from_table(module, csys, inputs, columns, sample, time_column, n=120):
+    """Match ``table(res)`` columns to result variables on a short simulation."""
+    from ..solver import Simulator
+    from ..solver.inputs import Table
+    info = csys.info
+    if sample is not None and time_column in sample and len(sample[time_column]) > 3:
+        t = np.asarray(sample[time_column][:n], dtype=float)
+        ins = {ch.path: Table(t, np.asarray(sample[ch.column][:n], float) / ch.gain, "zoh")
+               for ch in inputs}
+    else:
+        t = np.linspace(0.0, 30.0, n + 1)
+        ins = {}
+        for k, path in enumerate(info.u_paths):
+            u0 = info.u_start[k] if info.u_start[k] != 0 else 1.0
+            ins[path] = Table(t, u0 * (1.0 + 0.1 * (np.arange(len(t)) >= n // 2)), "zoh")
+    try:
+        res = Simulator(csys).simulate(t[-1], t0=t[0], t=t, inputs=ins)
+        table = module.table(res)
+    except Exception:  # noqa: BLE001 -- a model that cannot run the probe leaves columns unmatched
+        return []
+    out = []
+    for col in columns:
+        if col not in table:
+            continue
+        v = np.asarray(table[col], dtype=float)
+        best = None
+        for path in res.paths:
+            y = np.asarray(res[path], dtype=float)
+            yy = float(y @ y)
+            if yy == 0 or not np.all(np.isfinite(y)):
+                continue
+            gain = float(v @ y) / yy
+            if gain == 0 or not np.allclose(gain * y, v, rtol=1e-9,
+                                            atol=1e-12 * max(np.abs(v).max(), 1.0)):
+                continue
+            rank = (abs(gain - 1.0) > 1e-12, path not in info.x_paths, path.count("."), len(path))
+            if best is None or rank < best[0]:
+                best = (rank, path, gain)
+        if best is not None:
+            out.append(Channel(col, best[1], 1.0 if abs(best[2] - 1.0) < 1e-12 else best[2]))
+    return out

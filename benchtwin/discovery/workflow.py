@@ -1,0 +1,266 @@
+"""The discrepancy workflow: calibrate, look at the residual, name what is missing.
+
+1. Calibrate the nominal model's uncertain parameters on the calibration
+   samples (every sample outside the held-out stretches).
+2. Analyse the residual: noise level per signal from the data, whiteness,
+   windows where it exceeds the noise. If every signal is white at the
+   noise level, stop: ``no_discrepancy``.
+3. Try every plausible catalogue effect (one that changes a signal that is
+   off): add it, recalibrate everything, score by BIC (chi-square plus
+   ``k ln n``, so extra parameters must pay for themselves).
+4. Adopt the best if it beats the current model by ``min_gain`` and the
+   runner-up by ``margin`` (BIC units); abstain if two explain the data
+   about equally well. Repeat from 2 with the adopted effect in the model.
+5. When no catalogued effect helps, fit the residual of the affected balance
+   by sparse regression (:mod:`.regression`) and report it as an unnamed term.
+
+The held-out stretches never enter a fit; the report gives the adopted
+model's RMS on them beside the RMS on the calibration samples.
+"""
+
+import time as _clock
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .calibrate import calibrate
+from .catalogue import catalogue
+from .effects.base import column_kind
+from .model import Trajectory
+from .residuals import analyse, noise_model
+
+#: BIC decrease an effect must bring over the current model to be adopted
+MIN_GAIN = 10.0
+#: BIC lead the best effect must have over the runner-up to be named
+MARGIN = 10.0
+
+
+@dataclass
+class Variant:
+    """One model: the subject with some effects added, compiled, with its free quantities."""
+
+    effects: tuple
+    csys: object
+    free: list
+    system: object = None
+    injected: object = None   # an unnamed term (regression), if any
+
+
+@dataclass
+class Trial:
+    """One calibrated variant and what it scores."""
+
+    label: str
+    variant: Variant
+    fit: object
+    analysis: object
+    heldout: dict
+    bic: float
+    round: int = 0
+    delta_bic: float = 0.0
+    seconds: float = 0.0
+    note: str = ""
+
+
+@dataclass
+class Discovery:
+    """Everything the workflow found (turned into REPORT.json by :mod:`.report`)."""
+
+    subject: object
+    measurement: object
+    sigma: dict
+    cal_mask: np.ndarray
+    nominal: Trial
+    final: Trial
+    adopted: list = field(default_factory=list)      # (effect, attachment, trial, margin, runner_up)
+    candidates: list = field(default_factory=list)   # Trial, every one tried
+    unnamed: list = field(default_factory=list)      # regression results
+    abstained: list = field(default_factory=list)
+    verdict: str = "no_discrepancy"
+    seconds: float = 0.0
+    log: list = field(default_factory=list)
+
+
+class Workflow:
+    """Runs the iteration on one subject and one measurement.
+
+    Parameters
+    ----------
+    subject : Subject
+    measurement : Measurement
+    holdout : float
+        Fraction of the record held out of every fit (in stretches spread
+        over the record); 0 uses every sample.
+    rtol : float
+        Integrator tolerance of the fits.
+    max_effects : int
+    min_gain, margin : float
+        BIC thresholds of adoption (see module notes).
+    regression : bool
+        Try an unnamed term when the catalogue has nothing.
+    """
+
+    def __init__(self, subject, measurement, holdout=0.2, rtol=1e-7, max_effects=3,
+                 min_gain=MIN_GAIN, margin=MARGIN, regression=True, verbose=False):
+        self.subject = subject
+        self.meas = measurement
+        self.rtol = rtol
+        self.max_effects = max_effects
+        self.min_gain, self.margin = min_gain, margin
+        self.regression = regression
+        self.verbose = verbose
+        self.sigma = {c: noise_model(v) for c, v in measurement.outputs.items()}
+        self.cal_mask = holdout_mask(measurement.t, holdout)
+        self.log = []
+
+    def say(self, text):
+        self.log.append(text)
+        if self.verbose:
+            print(text)
+
+    # -- models ------------------------------------------------------------
+    def variant(self, effects, injected=None):
+        from .. import build
+        options = {}
+        for e in effects:
+            options.update(e.options(self.subject))
+        system = self.subject.build(options)
+        for e in effects:
+            e.graft(system, self.subject)
+        csys = build(system)
+        if injected is not None:
+            csys = injected.compile(csys)
+        info = csys.info
+        free = [f for f in self.subject.uncertain
+                if (f.path in info.p_paths if f.kind == "parameter" else
+                    f.path in info.x_paths if f.kind == "initial" else True)]
+        for e in effects:
+            free += e.free(self.subject, info)
+        if injected is not None:
+            free += injected.free()
+        return Variant(tuple(effects), csys, free, system, injected)
+
+    def trial(self, label, variant, warm=None, round_=0):
+        """Calibrate ``variant`` (starting from ``warm`` values where paths agree) and score it."""
+        wall = _clock.perf_counter()
+        free = [f.with_value(warm[f.path]) if warm and f.path in warm else f
+                for f in variant.free]
+        variant.free = free
+        U = self.subject.input_matrix(self.meas, variant.csys)
+        traj = Trajectory(variant.csys, self.meas.t, U, self.subject.outputs, free,
+                          rtol=self.rtol, atol=self.rtol * 1e-2)
+        fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask)
+        pred = fit.prediction
+        ana = analyse(self.meas.t, self.meas.outputs, pred.y, self.sigma, self.meas.inputs)
+        held = ~self.cal_mask
+        heldout = {c: float(np.sqrt(np.mean((pred.y[c] - v)[held] ** 2))) if held.any() else None
+                   for c, v in self.meas.outputs.items()}
+        tr = Trial(label, variant, fit, ana, heldout, fit.bic, round_,
+                   seconds=_clock.perf_counter() - wall)
+        tr.traj = traj
+        self.say(f"  {label:32s} BIC {fit.bic:12.1f}  chi2/n {fit.chi2 / fit.n:8.3f}  "
+                 f"k {fit.k}  it {fit.iterations:2d}  {tr.seconds:5.1f} s")
+        return tr
+
+    # -- the iteration -------------------------------------------------------
+    def run(self):
+        wall = _clock.perf_counter()
+        subject = self.subject
+        self.say(f"calibrating the nominal model of {subject.name}")
+        nominal = self.trial("nominal", self.variant(()))
+        out = Discovery(subject, self.meas, self.sigma, self.cal_mask, nominal, nominal,
+                        log=self.log)
+        current = nominal
+        options = catalogue(subject)
+        adopted = []
+        round_ = 0
+        while not current.analysis.adequate and len(adopted) < self.max_effects:
+            round_ += 1
+            off = current.analysis.discrepant()
+            kinds = {column_kind(c) for c in off}
+            pool = [(e, a) for e, a in options if e.id not in {x.id for x in adopted}
+                    and (not e.signals or kinds & set(e.signals) or "other" in kinds)]
+            if not pool:
+                break
+            self.say(f"round {round_}: off {', '.join(off)}; trying "
+                     f"{', '.join(e.id for e, _ in pool)}")
+            # adopted effects start from their fitted values, the uncertain parameters
+            # from the model's own: a wrong model's calibration bends them
+            warm = {e.path: e.value for e in current.fit.estimates if e.owner != "nominal"}
+            trials = []
+            for e, where in pool:
+                try:
+                    tr = self.trial(e.id, self.variant(tuple(adopted) + (e,)), warm, round_)
+                except Exception as exc:  # noqa: BLE001 -- a failing candidate is reported, not fatal
+                    self.say(f"  {e.id}: failed ({str(exc).splitlines()[0]})")
+                    out.candidates.append(_failed(e.id, round_, exc))
+                    continue
+                tr.delta_bic = current.bic - tr.bic
+                tr.effect, tr.attachment = e, where
+                trials.append(tr)
+                out.candidates.append(tr)
+            if not trials:
+                break
+            trials.sort(key=lambda t: t.bic)
+            best = trials[0]
+            runner = trials[1] if len(trials) > 1 else None
+            lead = (runner.bic - best.bic) if runner else best.delta_bic
+            if best.delta_bic < self.min_gain:
+                self.say(f"  nothing improves the model (best {best.label}: "
+                         f"dBIC {best.delta_bic:.1f})")
+                break
+            if lead < self.margin:
+                self.say(f"  abstaining: {best.label} and {runner.label} explain the data "
+                         f"equally well (margin {lead:.1f})")
+                out.abstained.append({"round": round_, "between": [best.label, runner.label],
+                                      "margin": lead})
+                break
+            self.say(f"  adopting {best.label} (dBIC {best.delta_bic:.1f}, margin {lead:.1f})")
+            adopted.append(best.effect)
+            out.adopted.append((best.effect, best.attachment, best, lead,
+                                runner.label if runner else None))
+            current = best
+        if not current.analysis.adequate and self.regression:
+            from .regression import unnamed_term
+            res = unnamed_term(self, current)
+            if res is not None:
+                out.unnamed.append(res)
+                if res.get("adopted"):
+                    current = res["trial"]
+        out.final = current
+        if nominal.analysis.adequate:
+            out.verdict = "no_discrepancy"
+        elif current.analysis.adequate:
+            out.verdict = "explained"
+        else:
+            out.verdict = "partly_explained"
+        out.seconds = _clock.perf_counter() - wall
+        self.say(f"verdict: {out.verdict} ({out.seconds:.1f} s)")
+        return out
+
+
+def holdout_mask(t, fraction, chunks=12):
+    """Calibration samples: all but every fourth of ``chunks`` equal stretches of time.
+
+    With ``fraction`` 0.25 and 12 chunks, stretches 2, 6 and 10 (counting
+    from 0) are held out, one in each third of the record, so the held-out
+    samples cover every operating region. Other fractions hold out the
+    nearest whole number of chunks, spread evenly.
+    """
+    t = np.asarray(t, dtype=float)
+    mask = np.ones(len(t), dtype=bool)
+    n_out = int(round(fraction * chunks))
+    if n_out <= 0:
+        return mask
+    edges = np.linspace(t[0], t[-1], chunks + 1)
+    picks = np.unique(np.round(np.linspace(0, chunks - 1, n_out + 2)[1:-1]).astype(int))
+    for k in picks:
+        mask &= ~((t >= edges[k]) & (t < edges[k + 1]))
+    mask[0] = True
+    return mask
+
+
+def _failed(label, round_, exc):
+    tr = Trial(label, None, None, None, {}, float("inf"), round_)
+    tr.note = f"failed: {str(exc).splitlines()[0]}"
+    return tr
