@@ -41,6 +41,10 @@ def main(argv=None):
             raise
         print(f"benchtwin {args.command}: {_message(exc)}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader went away (`benchtwin check X | head`): stop quietly, like other tools
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print(f"benchtwin {args.command}: interrupted", file=sys.stderr)
         return 130

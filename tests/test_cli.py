@@ -203,3 +203,33 @@ def test_discover_delegates_with_mapping(tmp_path, monkeypatch, capsys):
                       {"T_out_K": "radiator.T", "Q_m3_s": "pump.V_flow"})]
     assert main(["discover", "s", "d.csv", "--map", "no_equals_sign"]) == 2
     assert "COLUMN=VARIABLE" in capsys.readouterr().err
+
+
+_CLASH = '''
+from benchtwin import Component, connect, simulate
+from benchtwin.library.thermal import FixedTemperature
+
+
+def build():
+    s = Component("clash")
+    s.hot = FixedTemperature("hot", T=400.0)
+    s.cold = FixedTemperature("cold", T=300.0)
+    connect(s.hot.port, s.cold.port)
+    return s
+
+
+def run(t_end=1.0):
+    return simulate(build(), t_end)
+'''
+
+
+def test_structural_error_is_printed_in_full(tmp_path):
+    # two fixed temperatures joined: the port temperature is fixed twice, its heat flow never
+    path = tmp_path / "clash.py"
+    path.write_text(_CLASH)
+    out = bt("check", str(path), cwd=tmp_path)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "BT201" in out.stderr and "structurally singular" in out.stderr
+    assert "over-determined" in out.stderr and "hot.port.T" in out.stderr
+    assert "under-determined" in out.stderr and "Q_flow" in out.stderr
+    assert "hot:" in out.stderr and "cold:" in out.stderr  # the equations, by origin
