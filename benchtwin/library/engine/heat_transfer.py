@@ -29,7 +29,9 @@ def woschni_h(bore, p, T, w):
     The speed enters as ``(w^2 + 0.01)^0.4`` so a stopped engine (w = 0) has a
     finite derivative.
     """
-    return 3.26 * bore ** -0.2 * (p / 1e3) ** 0.8 * T ** -0.55 * (w * w + 0.01) ** 0.4
+    # the floors only keep an integrator's trial step (p or T below zero) finite
+    p_kPa, T = ca.fmax(p, 1.0) / 1e3, ca.fmax(T, 1.0)
+    return 3.26 * bore ** -0.2 * p_kPa ** 0.8 * T ** -0.55 * (w * w + 0.01) ** 0.4
 
 
 def wall_area(bore, V):

@@ -15,6 +15,7 @@ import casadi as ca
 
 def douaud_eyzat_delay(p, T_u, octane):
     """Induction time, s, at pressure ``p`` (Pa) and end-gas temperature ``T_u`` (K)."""
+    p, T_u = ca.fmax(p, 1.0), ca.fmax(T_u, 1.0)  # finite on an integrator's trial step
     return 17.68e-3 * (octane / 100.0) ** 3.402 * (p / 101325.0) ** -1.7 * ca.exp(3800.0 / T_u)
 
 

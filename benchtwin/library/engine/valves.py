@@ -61,7 +61,9 @@ def orifice_mass_flow(CdA, side_a, side_b):
     p_dn = ca.if_else(forward, p_b, p_a)
     rho_term = ca.if_else(forward, R_a * T_a, R_b * T_b)
     g_up = ca.if_else(forward, g_a, g_b)
-    m = CdA * p_up / ca.sqrt(rho_term) * flow_function(p_dn / p_up, g_up)
+    # floors keep a trial step with non-physical states finite (no NaN into the integrator)
+    p_up = ca.fmax(p_up, 1e-3)
+    m = CdA * p_up / ca.sqrt(ca.fmax(rho_term, 1e-3)) * flow_function(ca.fmax(p_dn, 0.0) / p_up, g_up)
     return ca.if_else(forward, m, -m)
 
 
