@@ -93,13 +93,40 @@ def to_sympy(expr, symbol=None):
         if e.is_constant():
             memo[h] = _number(float(e))
             continue
-        deps = [e.dep(i) for i in range(e.n_dep())]
+        op = e.op()
+        if op in (ca.OP_ADD, ca.OP_SUB):
+            # a chain of + and - becomes one sympy Add: adding term by term re-sorts
+            # the growing sum each time (quadratic; minutes for a 3000-branch node)
+            terms = _addends(e)
+            deps = [t for _, t in terms]
+        else:
+            deps = [e.dep(i) for i in range(e.n_dep())]
         if not ready:
             stack.append((e, True))
             stack.extend((d, False) for d in deps if d.element_hash() not in memo)
             continue
-        memo[h] = _apply(e.op(), [memo[d.element_hash()] for d in deps])
+        if op in (ca.OP_ADD, ca.OP_SUB):
+            vals = _merge_if_else([(sign, memo[t.element_hash()]) for sign, t in terms])
+            memo[h] = vals[0][1] if len(vals) == 1 and vals[0][0] == 1 else \
+                sp.Add(*[sign * _num(v) for sign, v in vals])
+        else:
+            memo[h] = _apply(op, [memo[d.element_hash()] for d in deps])
     return memo[expr.element_hash()]
+
+
+def _addends(e):
+    """The terms ``[(sign, SX)]`` of a chain of additions and subtractions rooted at ``e``."""
+    out, stack = [], [(1, e)]
+    while stack:
+        sign, node = stack.pop()
+        if not node.is_symbolic() and not node.is_constant() \
+                and node.op() in (ca.OP_ADD, ca.OP_SUB):
+            second = -sign if node.op() == ca.OP_SUB else sign
+            stack.append((second, node.dep(1)))  # popped after dep(0): order kept
+            stack.append((sign, node.dep(0)))
+        else:
+            out.append((sign, node))
+    return out
 
 
 def _number(v):
@@ -146,8 +173,6 @@ _COMPARE = {ca.OP_LT: sp.Lt, ca.OP_LE: sp.Le, ca.OP_EQ: sp.Eq, ca.OP_NE: sp.Ne}
 
 
 def _apply(op, args):
-    if op == ca.OP_ADD:
-        return _add(*args)
     if op in _UNARY:
         return _UNARY[op](_num(args[0]))
     if op in _BINARY:
@@ -166,13 +191,26 @@ def _apply(op, args):
     return sp.Function(f"casadi_op{op}")(*[_num(a) for a in args])
 
 
-def _add(a, b):
-    # casadi.if_else(c, x, y) is stored as (c ? x : 0) + (!c ? y : 0)
-    if isinstance(a, sp.Piecewise) and isinstance(b, sp.Piecewise) \
-            and len(a.args) == len(b.args) == 2 and a.args[1] == (0, True) \
-            and b.args[1] == (0, True) and b.args[0][1] == sp.Not(a.args[0][1]):
-        return sp.Piecewise((a.args[0][0], a.args[0][1]), (b.args[0][0], True))
-    return _num(a) + _num(b)
+def _merge_if_else(vals):
+    """Join the two halves of each ``casadi.if_else`` in a list of signed terms.
+
+    ``if_else(c, x, y)`` is stored as ``(c ? x : 0) + (!c ? y : 0)``; printed
+    as it is stored it would read as two cases summed.
+    """
+    out = []
+    for sign, v in vals:
+        if out and sign == 1 and out[-1][0] == 1 and _if_else_pair(out[-1][1], v):
+            a = out[-1][1]
+            out[-1] = (1, sp.Piecewise((a.args[0][0], a.args[0][1]), (v.args[0][0], True)))
+        else:
+            out.append((sign, v))
+    return out
+
+
+def _if_else_pair(a, b):
+    return isinstance(a, sp.Piecewise) and isinstance(b, sp.Piecewise) \
+        and len(a.args) == len(b.args) == 2 and a.args[1] == (0, True) \
+        and b.args[1] == (0, True) and b.args[0][1] == sp.Not(a.args[0][1])
 
 
 def equation_sympy(residual, symbol=None):
