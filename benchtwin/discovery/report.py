@@ -26,7 +26,8 @@ def build_report(d):
         "system": d.subject.name,
         "data": d.measurement.path,
         "verdict": d.verdict,
-        "added": [e.id for e, *_ in d.adopted],
+        "added": [e.id for e, *_ in d.adopted]
+        + [f"unnamed:{u['balance']}" for u in d.unnamed if u.get("adopted")],
         "rms_before": nom.analysis.rms(),
         "rms_after": fin.analysis.rms(),
         "max_before": nom.analysis.max(),
@@ -40,6 +41,7 @@ def build_report(d):
         "windows": [dict(w) for w in nom.analysis.windows],
         "windows_after": [dict(w) for w in fin.analysis.windows],
         "nominal": [e.as_dict() for e in nom.fit.estimates],
+        "final_uncertain": [e.as_dict() for e in fin.fit.estimates if e.owner == "nominal"],
         "effects": [],
         "candidates": [],
         "unnamed": [],
@@ -52,14 +54,18 @@ def build_report(d):
         "seconds": d.seconds,
         "log": list(d.log),
     }
+    values = fin.fit.values()
     for effect, where, trial, margin, runner in d.adopted:
-        values = trial.fit.values()
+        # parameters as the final model has them (recalibrated with every later effect)
         report["effects"].append({
             "id": effect.id, "title": effect.title, "physics": effect.physics,
             "attachment": where.as_dict(),
-            "parameters": [e.as_dict() for e in trial.fit.estimates if e.owner == effect.id],
+            "parameters": [e.as_dict() for e in fin.fit.estimates if e.owner == effect.id],
+            "parameters_when_adopted": [e.as_dict() for e in trial.fit.estimates
+                                        if e.owner == effect.id],
             "derived": effect.readout(values, d.subject),
-            "delta_bic": trial.delta_bic, "margin": margin, "runner_up": runner})
+            "round": trial.round, "delta_bic": trial.delta_bic, "margin": margin,
+            "runner_up": runner})
     for tr in d.candidates:
         report["candidates"].append({
             "round": tr.round, "effect": tr.label,
@@ -68,7 +74,7 @@ def build_report(d):
             "rms": tr.analysis.rms() if tr.analysis else None,
             "heldout_rms": tr.heldout or None,
             "parameters": [e.as_dict() for e in tr.fit.estimates] if tr.fit else [],
-            "note": tr.note})
+            "jacobian": getattr(tr, "jacobian", None), "note": tr.note})
     for u in d.unnamed:
         report["unnamed"].append({k: v for k, v in u.items() if k != "trial"})
     return _clean(report)

@@ -98,10 +98,13 @@ class Workflow:
         BIC thresholds of adoption (see module notes).
     regression : bool
         Try an unnamed term when the catalogue has nothing.
+    workers : int, optional
+        Candidates calibrated in parallel (forked processes; default: the
+        CPUs available, at most 4; 1 runs them here).
     """
 
     def __init__(self, subject, measurement, holdout=0.2, rtol=1e-7, max_effects=3,
-                 min_gain=MIN_GAIN, margin=MARGIN, regression=True, verbose=False):
+                 min_gain=MIN_GAIN, margin=MARGIN, regression=True, verbose=False, workers=None):
         self.subject = subject
         self.meas = measurement
         self.rtol = rtol
@@ -112,6 +115,8 @@ class Workflow:
         self.sigma = {c: noise_model(v) for c, v in measurement.outputs.items()}
         self.cal_mask = holdout_mask(measurement.t, holdout)
         self.log = []
+        self.fd_effects = set()
+        self.workers = default_workers() if workers is None else int(workers)
 
     def say(self, text):
         self.log.append(text)
@@ -149,6 +154,9 @@ class Workflow:
         U = self.subject.input_matrix(self.meas, variant.csys)
         traj = Trajectory(variant.csys, self.meas.t, U, self.subject.outputs, free,
                           rtol=self.rtol, atol=self.rtol * 1e-2)
+        # effects whose sensitivities failed once go straight to finite differences
+        if any(e.id in self.fd_effects for e in variant.effects):
+            traj.jacobian_method = "finite differences (sensitivities failed)"
         fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask)
         pred = fit.prediction
         ana = analyse(self.meas.t, self.meas.outputs, pred.y, self.sigma, self.meas.inputs)
@@ -157,10 +165,33 @@ class Workflow:
                    for c, v in self.meas.outputs.items()}
         tr = Trial(label, variant, fit, ana, heldout, fit.bic, round_,
                    seconds=_clock.perf_counter() - wall)
+        tr.jacobian = traj.jacobian_method
+        if traj.jacobian_method != "sensitivities" and variant.effects:
+            self.fd_effects.add(variant.effects[-1].id)
         tr.traj = traj
         self.say(f"  {label:32s} BIC {fit.bic:12.1f}  chi2/n {fit.chi2 / fit.n:8.3f}  "
                  f"k {fit.k}  it {fit.iterations:2d}  {tr.seconds:5.1f} s")
         return tr
+
+    def _candidate(self, effects, warm, round_):
+        e = effects[-1]
+        return self.trial(e.id, self.variant(effects), warm, round_)
+
+    def _run_pool(self, pool, adopted, warm, round_):
+        """Calibrate every candidate of ``pool``; a list of Trials or Exceptions, in order."""
+        jobs = [tuple(adopted) + (e,) for e, _ in pool]
+        if self.workers > 1 and len(jobs) > 1:
+            try:
+                return _parallel(self, jobs, warm, round_)
+            except OSError:  # no fork here: calibrate one after the other
+                pass
+        out = []
+        for effects in jobs:
+            try:
+                out.append(self._candidate(effects, warm, round_))
+            except Exception as exc:  # noqa: BLE001 -- a failing candidate is reported, not fatal
+                out.append(exc)
+        return out
 
     # -- the iteration -------------------------------------------------------
     def run(self):
@@ -188,13 +219,14 @@ class Workflow:
             # from the model's own: a wrong model's calibration bends them
             warm = {e.path: e.value for e in current.fit.estimates if e.owner != "nominal"}
             trials = []
-            for e, where in pool:
-                try:
-                    tr = self.trial(e.id, self.variant(tuple(adopted) + (e,)), warm, round_)
-                except Exception as exc:  # noqa: BLE001 -- a failing candidate is reported, not fatal
-                    self.say(f"  {e.id}: failed ({str(exc).splitlines()[0]})")
-                    out.candidates.append(_failed(e.id, round_, exc))
+            for (e, where), got in zip(pool, self._run_pool(pool, adopted, warm, round_)):
+                if getattr(got, "jacobian", "sensitivities") != "sensitivities":
+                    self.fd_effects.add(e.id)
+                if isinstance(got, Exception):
+                    self.say(f"  {e.id}: failed ({str(got).splitlines()[0]})")
+                    out.candidates.append(_failed(e.id, round_, got))
                     continue
+                tr = got
                 tr.delta_bic = current.bic - tr.bic
                 tr.effect, tr.attachment = e, where
                 trials.append(tr)
@@ -216,6 +248,8 @@ class Workflow:
                                       "margin": lead})
                 break
             self.say(f"  adopting {best.label} (dBIC {best.delta_bic:.1f}, margin {lead:.1f})")
+            if best.variant is None:  # calibrated in a worker process: rebuild it here
+                best.variant = self.variant(tuple(adopted) + (best.effect,))
             adopted.append(best.effect)
             out.adopted.append((best.effect, best.attachment, best, lead,
                                 runner.label if runner else None))
@@ -264,3 +298,46 @@ def _failed(label, round_, exc):
     tr = Trial(label, None, None, None, {}, float("inf"), round_)
     tr.note = f"failed: {str(exc).splitlines()[0]}"
     return tr
+
+
+def default_workers():
+    import os
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:
+        n = os.cpu_count() or 1
+    return max(1, min(n, 4))
+
+
+_JOB = {}
+
+
+def _work(index):
+    wf, jobs, warm, round_ = _JOB["args"]
+    try:
+        tr = wf._candidate(jobs[index], warm, round_)
+    except Exception as exc:  # noqa: BLE001 -- sent back and reported by the parent
+        return index, RuntimeError(str(exc)), []
+    tr.variant, tr.traj = None, None  # CasADi symbols do not travel; the parent rebuilds
+    return index, tr, wf.log[-1:]
+
+
+def _parallel(wf, jobs, warm, round_):
+    """Candidates calibrated in forked worker processes (they inherit the compiled models)."""
+    import multiprocessing as mp
+    ctx = mp.get_context("fork")
+    _JOB["args"] = (wf, jobs, warm, round_)
+    verbose, wf.verbose = wf.verbose, False
+    out = [None] * len(jobs)
+    try:
+        with ctx.Pool(min(wf.workers, len(jobs))) as pool:
+            for index, got, lines in pool.imap_unordered(_work, range(len(jobs))):
+                out[index] = got
+                for line in lines:
+                    wf.log.append(line)
+                    if verbose:
+                        print(line)
+    finally:
+        wf.verbose = verbose
+        _JOB.clear()
+    return out

@@ -116,27 +116,33 @@ class PipeHeatLoss(Effect):
                "coolant cools along the hot hose and the return hose, more when hot")
     signals = ("temperature",)
 
-    def attach(self, subject):
+    def _hoses(self, subject):
+        """Parts whose heat port the option connects (and the nominal model leaves open)."""
         if not accepts_option(subject.module, "hose_heat_loss"):
-            return None
+            return None, []
         system = subject.build({"hose_heat_loss": True})
+        nominal = {c.path for c in subject.nominal.walk() if "heat_port" in c.ports
+                   and connected_to(subject.nominal, c.ports["heat_port"])}
         hoses = [c for c in system.walk() if "heat_port" in c.ports and "UA" in c.parameters
-                 and connected_to(system, c.ports["heat_port"])]
+                 and c.path not in nominal and connected_to(system, c.ports["heat_port"])]
+        return system, hoses
+
+    def attach(self, subject):
+        system, hoses = self._hoses(subject)
         if not hoses:
             return None
-        to = connected_to(system, hoses[0].ports["heat_port"])
+        to = [p for p in connected_to(system, hoses[0].ports["heat_port"])
+              if not p.endswith("heat_port")]
         return Attachment(f"{', '.join(h.path + '.heat_port' for h in hoses)} to "
-                          f"{[p for p in to if not p.endswith('heat_port')][0] if to else '?'}"
-                          f" through one conductance UA per hose",
+                          f"{to[0] if to else '?'} through one conductance UA per hose",
                           [h.path for h in hoses], [h.path + ".heat_port" for h in hoses])
 
     def options(self, subject):
         return {"hose_heat_loss": True}
 
     def free(self, subject, info):
-        system = subject.build({"hose_heat_loss": True})
-        paths = [f"{c.path}.UA" for c in system.walk() if "heat_port" in c.ports
-                 and "UA" in c.parameters and connected_to(system, c.ports["heat_port"])]
+        _, hoses = self._hoses(subject)
+        paths = [f"{c.path}.UA" for c in hoses]
         return [Free(paths[0], value=10.0, scale=10.0, lower=0.0, upper=1e3, owner=self.id,
                      unit="W/K", description="hose-to-ambient conductance (each hose)",
                      tied=tuple(paths[1:]))]
