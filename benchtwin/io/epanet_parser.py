@@ -107,7 +107,7 @@ class ValveData:
     type: str                 # PRV, PSV, PBV, FCV, TCV, GPV
     setting: float            # m of head (PRV/PSV/PBV), m3/s (FCV), - (TCV); curve id (GPV)
     minor_loss: float
-    status: str = "ACTIVE"    # 'ACTIVE' (setting held), or fixed 'OPEN' / 'CLOSED'
+    status: str = "ACTIVE"    # 'ACTIVE' (setting in force), or fixed 'OPEN' / 'CLOSED'
     line: int = 0
 
 
@@ -609,8 +609,6 @@ def _valves(net, lines):
             status = "OPEN"
         else:
             setting = rd.number(ln, 5, "setting") * _setting_factor(u, kind)
-            if kind == "TCV":
-                status = "OPEN"
         for k in (1, 2):
             if kind in ("PRV", "PSV", "FCV") and ln.fields[k] not in net.junctions:
                 raise rd.error(ln, f"{kind} {lid} connects to {ln.fields[k]}, which is not a "
@@ -693,7 +691,7 @@ def _status(net, lines):
                                hint="give its curve in [VALVES]")
             else:
                 link.setting = value * _setting_factor(u, link.type)
-                link.status = "ACTIVE" if link.type != "TCV" else "OPEN"
+                link.status = "ACTIVE"
 
 
 def _controls(net, lines):

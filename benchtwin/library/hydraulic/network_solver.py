@@ -38,6 +38,7 @@ from ...errors import InitializationError
 from .interfaces import CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
 from .nodes import Tank
 from .pumps import Pump
+from .valves import PBV, PRV, PSV
 
 
 @dataclass
@@ -97,6 +98,13 @@ class NetworkSolver:
         self.setting_p = np.array([p_index.get(f"{ln.component.path}.setting",
                                                p_index.get(f"{ln.component.path}.speed", -1))
                                    for ln in links])
+        z_index = {path: k for k, path in enumerate(info.z_paths)}
+        # flows that must stay positive (constant-power pumps), as z indices
+        pos = [(z_index[f"{ln.component.path}.m_flow"], self.status_p[k])
+               for k, ln in enumerate(links) if getattr(ln.component, "positive_flow", False)
+               and f"{ln.component.path}.m_flow" in z_index]
+        self.positive = np.array([i for i, _ in pos], dtype=int)
+        self.positive_status = np.array([s for _, s in pos], dtype=int)
         self.node_ids = list(nodes)
         self.node_pos = {nid: k for k, nid in enumerate(self.node_ids)}
         self.z_node = np.array([nodes[n].parameters["z"].value for n in self.node_ids])
@@ -118,41 +126,51 @@ class NetworkSolver:
         self.out = ca.Function("out", [zm, pm], [ym])
 
     # -- Newton -------------------------------------------------------------------
-    def newton(self, z, p, max_iter=100, tol=1e-10):
-        """Solve ``F(z, p) = 0`` from ``z``; returns ``(z, residual, iterations)``."""
-        pd = ca.DM(p)
-        res = np.inf
+    def newton_step(self, z, p):
+        """One Newton step ``z - J^-1 F`` (a flow that must stay positive is halved instead)."""
+        F, dz = self.step(z, ca.DM(p))
+        F, dz = np.array(F).ravel(), np.array(dz).ravel()
+        if not np.all(np.isfinite(dz)):
+            raise InitializationError(
+                "the network's Jacobian is singular at the current link statuses",
+                hint="a part of the network may be cut off from every reservoir and tank "
+                     "while it has a demand")
+        self._open = p[self.positive_status] > CLOSED if self.positive.size else None
+        return self._keep_positive(z, z - dz), F
+
+    def newton(self, z, p, max_iter=50, tol=1e-10):
+        """Newton at fixed statuses until the step vanishes; ``(z, residual, iterations)``."""
         for it in range(1, max_iter + 1):
-            F, dz = self.step(z, pd)
-            F, dz = np.array(F).ravel(), np.array(dz).ravel()
-            res = float(np.max(np.abs(F))) if F.size else 0.0
-            if not np.all(np.isfinite(dz)):
-                raise InitializationError(
-                    "the network's Jacobian is singular at the current statuses",
-                    hint="a part of the network may be cut off from every reservoir and tank "
-                         "with a demand it cannot meet")
-            alpha, z_new = 1.0, z - dz
-            # a full Newton step that makes things worse is cut back
-            for _ in range(30):
-                r_new = self._norm(z_new, pd)
-                if r_new <= max(res, 1e-12) * (1.0 - 1e-4 * alpha) or r_new < tol:
-                    break
-                alpha *= 0.5
-                z_new = z - alpha * dz
-            step = np.max(np.abs(z_new - z) / np.maximum(np.abs(self.z_scale), 1e-300)) \
-                if z.size else 0.0
+            z_new, F = self.newton_step(z, p)
+            step = np.max(np.abs(z_new - z) / self.z_scale) if z.size else 0.0
             z = z_new
-            if step < 1e-12 or (res < tol and step < 1e-8):
-                return z, self._norm(z, pd), it
-        return z, self._norm(z, pd), max_iter
+            if step < 1e-13 or (F.size and np.max(np.abs(F)) < tol and step < 1e-9):
+                break
+        return z, self._norm(z, ca.DM(p)), it
+
+    def _keep_positive(self, z, z_new):
+        """A flow that must stay positive is halved instead of crossing zero (EPANET)."""
+        k = self.positive
+        if k.size:
+            neg = (z_new[k] < 0.0) & self._open
+            z_new[k[neg]] = 0.5 * z[k[neg]]
+        return z_new
 
     def _norm(self, z, pd):
         F = np.array(self.F(z, pd)).ravel()
         return float(np.max(np.abs(F))) if F.size else 0.0
 
     # -- status iterations ----------------------------------------------------------
-    def solve(self, p=None, z=None, extra_rules=None, max_rounds=60):
-        """Steady state with converged statuses.
+    def solve(self, p=None, z=None, extra_rules=None, accuracy=1e-5, check_freq=2,
+              max_check=10, max_iter=400):
+        """Steady state with settled statuses, on EPANET's schedule.
+
+        Newton steps; the control valves' rules after every step, the other
+        links' rules every ``check_freq`` steps up to step ``max_check``, and
+        all rules (and ``extra_rules``) once the relative flow change
+        ``sum |dQ| / sum |Q|`` is below ``accuracy``. With no change there,
+        Newton polishes to machine precision and the rules are checked once
+        more.
 
         Parameters
         ----------
@@ -166,28 +184,47 @@ class NetworkSolver:
         p = self.p0.copy() if p is None else np.array(p, dtype=float)
         z = self.z0.copy() if z is None else np.array(z, dtype=float)
         self.z_scale = np.maximum(np.abs(np.asarray(self.csys.info.z_nominal, dtype=float)), 1e-9)
-        total = 0
-        for rounds in range(1, max_rounds + 1):
-            z, res, it = self.newton(z, p)
-            total += it
+        heads, flows = self.evaluate(z, p)
+        next_check, rounds, it = check_freq, 0, 0
+        while it < max_iter:
+            it += 1
+            z, _ = self.newton_step(z, p)
+            old = flows
             heads, flows = self.evaluate(z, p)
-            changed = self.update_statuses(heads, flows, p)
-            if extra_rules is not None and extra_rules(self, heads, flows, p):
-                changed = True
-            if not changed:
-                break
+            relerr = np.sum(np.abs(flows - old)) / max(np.sum(np.abs(flows)), 1e-300)
+            changed = self.update_statuses(heads, flows, p, valves=True)
+            if relerr <= accuracy:
+                changed |= self.update_statuses(heads, flows, p, valves=False)
+                if extra_rules is not None and extra_rules(self, heads, flows, p):
+                    changed = True
+                rounds += 1
+                if not changed:
+                    z, res, n = self.newton(z, p)
+                    it += n
+                    heads, flows = self.evaluate(z, p)
+                    if not (self.update_statuses(heads, flows, p, valves=True)
+                            | self.update_statuses(heads, flows, p, valves=False)
+                            | bool(extra_rules and extra_rules(self, heads, flows, p))):
+                        break
+                next_check = it + check_freq
+            elif it <= max_check and it == next_check:
+                self.update_statuses(heads, flows, p, valves=False)
+                next_check += check_freq
         else:
             raise InitializationError(
-                f"link statuses did not settle in {max_rounds} rounds",
-                hint="the network may cycle between statuses (check valves or control valves "
+                f"the network did not settle in {max_iter} iterations",
+                hint="links may cycle between statuses (check valves or control valves "
                      "opening and closing in turn)")
+        if not res < 1e-6:
+            raise InitializationError(f"the network equations keep a residual of {res:.3g}",
+                                      hint="check the network for infeasible demands")
         isolated = self.fill_isolated(heads, flows, p)
         return NetworkSolution(
             {nid: float(h) for nid, h in zip(self.node_ids, heads)},
             {ln.id: float(q) for ln, q in zip(self.links, flows)},
             {ln.id: STATUS_NAMES.get(int(p[k]), "open") if k >= 0 else "open"
              for ln, k in zip(self.links, self.status_p)},
-            total, rounds, res, isolated, _clock.perf_counter() - wall, z, p)
+            it, rounds, res, isolated, _clock.perf_counter() - wall, z, p)
 
     def evaluate(self, z, p):
         """Node heads (m) and link flows (m3/s) at ``z``."""
@@ -202,12 +239,15 @@ class NetworkSolver:
                          p[self.setting_p[k]] if self.setting_p[k] >= 0 else 0.0,
                          self.z_node[a], self.z_node[b], self.htol, self.qtol)
 
-    def update_statuses(self, heads, flows, p):
-        """Apply every link's status rule and the tank limits; True if any changed."""
+    def update_statuses(self, heads, flows, p, valves):
+        """Apply the rules of control valves (``valves``) or of the other links.
+
+        The other links' rules include the tank limits. True if any status changed.
+        """
         changed = False
         for k, ln in enumerate(self.links):
             s = self.status_p[k]
-            if s < 0:
+            if s < 0 or isinstance(ln.component, (PRV, PSV, PBV)) != valves:
                 continue
             old = int(round(p[s]))
             state = self.link_state(k, heads, flows, p)
@@ -216,7 +256,8 @@ class NetworkSolver:
             new = ln.component.next_status(state) if hasattr(ln.component, "next_status") \
                 else state.status
             state.status = new
-            new = self.tank_limit(ln, state, new)
+            if not valves:
+                new = self.tank_limit(ln, state, new)
             if new != old:
                 p[s] = new
                 changed = True

@@ -31,7 +31,7 @@ class Pipe(PartialLink):
         if loss not in LOSS_MODELS:
             raise ModelDefinitionError(f"{name}: unknown loss model {loss!r}",
                                        hint="use one of " + ", ".join(LOSS_MODELS))
-        Q0 = 0.3 * math.pi * diameter ** 2 / 4.0 if diameter > 0 else 1e-3  # 0.3 m/s
+        Q0 = 0.3048 * math.pi * diameter ** 2 / 4.0  # 1 ft/s, EPANET's first guess
         super().__init__(name, height_ab=height_ab, fluid=fluid, Q_start=Q0, status=status)
         self.loss = loss
         self.check_valve = bool(check_valve)

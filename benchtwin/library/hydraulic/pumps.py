@@ -9,6 +9,10 @@ from .interfaces import OPEN, WATER, XHEAD, PartialLink
 from .losses import Q_SMALL, smooth_abs
 
 
+#: m per m3/s: EPANET's bound on a constant-power pump's head gradient (1e8 ft/cfs)
+K_BLOCKED = 1e8 * 0.3048 / 0.3048 ** 3
+
+
 class PowerCurve:
     """Head curve ``h = h0 - r Q^n`` (h in m, Q in m3/s) at nominal speed.
 
@@ -87,7 +91,9 @@ class Pump(PartialLink):
     """A pump lifting water from ``port_a`` to ``port_b``.
 
     Give either ``curve`` (a :class:`PowerCurve` or :class:`PiecewiseCurve`)
-    or ``power`` (W, a constant hydraulic power: ``H = power / (rho g Q)``).
+    or ``power`` (W, a constant hydraulic power: ``H = power / (rho g Q)``
+    for ``Q > 0``; the flow of such a pump must stay positive, which
+    :attr:`positive_flow` tells a solver).
     ``speed`` (-) scales the curve; speed 0 is a stopped (closed) pump.
     A pump asked for more than its shutoff head closes (status XHEAD).
     """
@@ -104,6 +110,7 @@ class Pump(PartialLink):
         self.speed = self.parameter("speed", speed, unit="1", min=0.0,
                                     description="relative speed")
         self.power = None
+        self.positive_flow = power is not None
         if power is not None:
             self.power = self.parameter("power", power, unit="W", min=1e-9,
                                         description="hydraulic power")
@@ -111,8 +118,13 @@ class Pump(PartialLink):
     def equations(self):
         gain = -self.dH
         if self.power is not None:
-            # energy: rho g Q H = P, written without dividing by Q
-            law = gain * self.Q - self.speed ** 3 * self.power / self.fluid.rho_g
+            # energy: rho g Q H = P; below the flow where dH/dQ reaches
+            # K_BLOCKED the head falls linearly to zero, as EPANET does, so a
+            # pump against a closed valve has a (near-zero) flow
+            c = self.speed ** 3 * self.power / self.fluid.rho_g
+            q_star = ca.sqrt(c / K_BLOCKED)
+            law = ca.if_else(self.Q > q_star, gain - c / ca.fmax(self.Q, q_star),
+                             gain - K_BLOCKED * self.Q)
         else:
             law = gain - self.curve.head(self.Q, self.speed)
         return self.port_equations() + [self.switched(law)]

@@ -25,7 +25,7 @@ class PartialValve(PartialLink):
 
     def __init__(self, name, *, diameter, setting=0.0, minor_loss=0.0, status=ACTIVE,
                  height_ab=0.0, fluid=WATER):
-        Q0 = 0.3 * 3.141592653589793 * diameter ** 2 / 4.0
+        Q0 = 0.3048 * 3.141592653589793 * diameter ** 2 / 4.0  # 1 ft/s
         super().__init__(name, height_ab=height_ab, fluid=fluid, Q_start=Q0, status=status)
         self.diameter = self.parameter("diameter", diameter, unit="m", min=1e-9)
         self.minor_loss = self.parameter("minor_loss", minor_loss, unit="1", min=0.0)

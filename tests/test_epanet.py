@@ -1,0 +1,293 @@
+"""EPANET import: reading .inp files, and steady heads and flows against EPANET itself.
+
+The reference is EPANET 2.2 run through wntr (a test-only dependency) with
+``duration = 0``, ``accuracy = 1e-8`` and ``trials = 1000``. EPANET clamps
+the accuracy to 1e-5 (relative flow change), after which its Newton
+iterates move heads by far less than 1e-4 m; its binary results are
+single precision (about 1e-5 m on 100 m heads). So heads must agree within
+0.01 m and flows within 0.1 % (or 1e-5 m3/s for flows near zero).
+"""
+
+import json
+import math
+import os
+import random
+
+import numpy as np
+import pytest
+
+from benchtwin.errors import DataFileError
+from benchtwin.io.epanet import build_network, solve_steady, steady_json
+from benchtwin.io.epanet_parser import read_inp
+from benchtwin.io.epanet_units import CFS, FT, PER_CFS
+
+wntr = pytest.importorskip("wntr")
+
+DATA = os.path.join(os.path.dirname(__file__), "data")
+NETWORKS = os.path.join(os.path.dirname(wntr.__file__), "library", "networks")
+HEAD_TOL = 0.01      # m
+FLOW_REL, FLOW_ABS = 1e-3, 1e-5  # -, m3/s
+
+
+def epanet_reference(path, workdir):
+    """Heads (m) and flows (m3/s) at t = 0 from EPANET, through wntr."""
+    wn = wntr.network.WaterNetworkModel(str(path))
+    wn.options.time.duration = 0
+    wn.options.hydraulic.accuracy = 1e-8
+    wn.options.hydraulic.trials = 1000
+    res = wntr.sim.EpanetSimulator(wn).run_sim(file_prefix=os.path.join(str(workdir), "ref"))
+    return res.node["head"].iloc[0].to_dict(), res.link["flowrate"].iloc[0].to_dict()
+
+
+def assert_matches_epanet(path, workdir):
+    result = solve_steady(path)
+    heads, flows = epanet_reference(path, workdir)
+    assert set(result.heads) == set(heads) and set(result.flows) == set(flows)
+    dh = {n: abs(result.heads[n] - h) for n, h in heads.items()}
+    worst = max(dh, key=dh.get)
+    assert dh[worst] < HEAD_TOL, f"head at {worst}: {result.heads[worst]} vs EPANET {heads[worst]}"
+    bad = {k: (result.flows[k], q) for k, q in flows.items()
+           if abs(result.flows[k] - q) > max(FLOW_REL * abs(q), FLOW_ABS)}
+    assert not bad, f"{len(bad)} flows differ from EPANET's, e.g. {list(bad.items())[:3]}"
+    return result, heads, flows
+
+
+# -- EPANET's example networks ----------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["Net1", "Net2", "Net3"])
+def test_example_networks_match_epanet(name, tmp_path):
+    result, heads, _ = assert_matches_epanet(os.path.join(NETWORKS, name + ".inp"), tmp_path)
+    assert result.solution.residual < 1e-8
+
+
+def test_net3_closed_pump_carries_no_flow(tmp_path):
+    # Net3 closes pump 10 in [STATUS]: a status decision, so exactly zero flow
+    result = solve_steady(os.path.join(NETWORKS, "Net3.inp"))
+    # (zero up to Newton's last step: the closed law Q = 0 is linear)
+    assert result.statuses["10"] == "closed" and abs(result.flows["10"]) < 1e-14
+    assert result.statuses["335"] == "open" and result.flows["335"] > 0.1
+
+
+def test_mass_is_conserved_at_every_junction():
+    inp = read_inp(os.path.join(NETWORKS, "Net3.inp"))
+    result = solve_steady(inp)
+    model = result.model
+    net_in = {n: 0.0 for n in inp.junctions}
+    for lid, (a, b) in model.system.link_ends.items():
+        q = result.flows[lid]
+        if a in net_in:
+            net_in[a] -= q
+        if b in net_in:
+            net_in[b] += q
+    for nid, j in inp.junctions.items():
+        demand = model.system.nodes[nid].parameters["demand"].value
+        assert net_in[nid] == pytest.approx(demand, abs=1e-10)
+
+
+# -- generated networks ---------------------------------------------------------------------
+
+def write_grid_inp(path, nx, ny, units="LPS", headloss="H-W", seed=1, valves=True):
+    """A looped grid of ``nx * ny`` junctions with two reservoirs, a pump, a tank and valves.
+
+    Values are drawn (seeded) in SI and written in the file's ``units``.
+    """
+    rng = random.Random(seed)
+    si = units in ("LPS", "LPM", "MLD", "CMH", "CMD")
+    L = 1.0 if si else 1.0 / FT                      # file length per m
+    D = 1000.0 if si else 1000.0 / 25.4              # file diameter per m
+    Qf = PER_CFS[units] / CFS                        # file flow per m3/s
+    P = 1.0 if si else 0.4333 / FT                   # file pressure per m of head
+    rough = {"H-W": lambda: rng.uniform(90, 140),
+             "D-W": lambda: rng.uniform(0.05, 1.5) * (1.0 if si else 1 / FT),  # mm or millifeet
+             "C-M": lambda: rng.uniform(0.010, 0.015)}[headloss]
+    J = [f"J{i}_{j}" for i in range(nx) for j in range(ny)]
+    lines = ["[TITLE]", f"generated grid {nx}x{ny} ({units}, {headloss})", "", "[JUNCTIONS]"]
+    for name in J:
+        lines.append(f" {name} {rng.uniform(0, 30) * L:.10g} {rng.uniform(0, 0.6e-3) * Qf:.10g} "
+                     f"{rng.choice(['1', '2'])}")
+    zone = [f"Z{k}" for k in range(4)] if valves else []
+    for name in zone:
+        lines.append(f" {name} {rng.uniform(0, 10) * L:.10g} {0.5e-3 * Qf:.10g}")
+    if valves:
+        lines += [f" PS_in {5 * L:.10g} 0", f" PS_out {5 * L:.10g} 0", f" FC_in {5 * L:.10g} 0",
+                  f" FC_out {5 * L:.10g} {1e-3 * Qf:.10g}", f" G_in {5 * L:.10g} 0",
+                  f" G_out {5 * L:.10g} {0.5e-3 * Qf:.10g}"]
+    lines += [f" PU_in {38 * L:.10g} 0", f" PU_out {38 * L:.10g} 0"]
+    lines += ["", "[RESERVOIRS]", f" R1 {110 * L:.10g}", f" R2 {40 * L:.10g}", "",
+              "[TANKS]", f" T1 {60 * L:.10g} {12 * L:.10g} {1 * L:.10g} {25 * L:.10g} {15 * L:.10g} 0",
+              "", "[PIPES]"]
+    pid = 0
+
+    def pipe(a, b, d=None, status=""):
+        nonlocal pid
+        pid += 1
+        d = d or rng.choice([0.1, 0.15, 0.2, 0.25, 0.3])
+        lines.append(f" P{pid} {a} {b} {rng.uniform(50, 300) * L:.10g} {d * D:.10g} "
+                     f"{rough():.10g} {rng.choice([0, 0, 0.5, 2.0])} {status}")
+        return f"P{pid}"
+
+    for i in range(nx):
+        for j in range(ny):
+            if i + 1 < nx and (j == 0 or rng.random() < 0.85):
+                pipe(f"J{i}_{j}", f"J{i + 1}_{j}")
+            if j + 1 < ny:
+                pipe(f"J{i}_{j}", f"J{i}_{j + 1}")
+    pipe("R1", "J0_0", d=0.6)
+    pipe("R1", f"J{nx // 2}_0", d=0.5)
+    pipe("T1", f"J{nx // 2}_{ny // 2}", d=0.3)
+    pipe("J0_1", "J1_2", d=0.1, status="CV")
+    pipe("J1_1", "J2_2", d=0.1, status="CLOSED")
+    pipe("PU_out", f"J{nx - 1}_{ny - 1}", d=0.4)
+    if valves:
+        prev = "Z0"
+        for name in zone[1:]:
+            pipe(prev, name, d=0.15)
+            prev = name
+        pipe(f"J{nx - 1}_0", "PS_in", d=0.2)
+        pipe("PS_out", f"J{nx - 2}_0", d=0.2)
+        pipe(f"J0_{ny - 1}", "FC_in", d=0.2)
+        pipe("G_in", f"J1_{ny - 1}", d=0.2)
+    lines.append(f" P_in R2 PU_in {10 * L:.10g} {0.4 * D:.10g} {rough():.10g}")
+    lines += ["", "[PUMPS]", " PU1 PU_in PU_out HEAD C1", "", "[VALVES]"]
+    if valves:
+        lines += [f" V_PRV J{nx // 3}_{ny // 3} Z0 {0.15 * D:.10g} PRV {30 * P:.10g} 0",
+                  f" V_PSV PS_in PS_out {0.2 * D:.10g} PSV {45 * P:.10g} 0",
+                  f" V_FCV FC_in FC_out {0.2 * D:.10g} FCV {2e-3 * Qf:.10g} 0",
+                  f" V_TCV FC_out G_in {0.2 * D:.10g} TCV 8 0",
+                  f" V_GPV G_in G_out {0.2 * D:.10g} GPV C2 0"]
+    lines += ["", "[CURVES]", f" C1 {0.06 * Qf:.10g} {70 * L:.10g}",
+              f" C2 0 0", f" C2 {2e-3 * Qf:.10g} {1.5 * L:.10g}", f" C2 {10e-3 * Qf:.10g} {9 * L:.10g}",
+              "", "[PATTERNS]", " 1 0.8 1.2 1.0", " 2 1.4 0.6", "",
+              "[OPTIONS]", f" Units {units}", f" Headloss {headloss}", "", "[TIMES]",
+              " Duration 0", " Pattern Timestep 1:00", " Pattern Start 1:00", "", "[END]"]
+    text = "\n".join(lines)
+    with open(path, "w") as fh:
+        fh.write(text)
+    return path
+
+
+@pytest.mark.parametrize("units, headloss", [
+    ("LPS", "H-W"), ("CMH", "D-W"), ("MGD", "C-M"), ("GPM", "D-W"), ("CFS", "H-W"),
+    ("AFD", "H-W"), ("IMGD", "C-M"), ("LPM", "D-W"), ("MLD", "H-W"), ("CMD", "C-M")])
+def test_generated_network_matches_epanet_in_every_unit_system(units, headloss, tmp_path):
+    path = write_grid_inp(tmp_path / f"grid_{units}.inp", 7, 6, units, headloss, seed=3)
+    result, _, _ = assert_matches_epanet(path, tmp_path)
+    st = result.statuses
+    assert st["V_PRV"] == "active"
+    # an active PRV holds its downstream pressure head, an active FCV its flow
+    z0 = result.model.inp.junctions["Z0"].elevation
+    assert result.heads["Z0"] - z0 == pytest.approx(result.model.inp.valves["V_PRV"].setting,
+                                                    abs=1e-9)
+    if st["V_FCV"] == "active":
+        assert result.flows["V_FCV"] == pytest.approx(result.model.inp.valves["V_FCV"].setting,
+                                                      rel=1e-9)
+
+
+def test_unit_systems_give_one_answer(tmp_path):
+    # the same seeded network in GPM/ft and in LPS/m: one answer in SI, up to
+    # the rounding of EPANET's flow factors (448.831 gpm and 28.317 L/s per cfs)
+    a = solve_steady(write_grid_inp(tmp_path / "a.inp", 5, 5, "GPM", "H-W", seed=7))
+    b = solve_steady(write_grid_inp(tmp_path / "b.inp", 5, 5, "LPS", "H-W", seed=7))
+    for n in a.heads:
+        assert a.heads[n] == pytest.approx(b.heads[n], abs=2e-3)
+    for k in a.flows:
+        assert a.flows[k] == pytest.approx(b.flows[k], rel=1e-3, abs=1e-7)
+
+
+@pytest.mark.slow
+def test_large_generated_network_matches_epanet(tmp_path):
+    """A few thousand junctions: build and solve times are printed (pytest -s)."""
+    path = write_grid_inp(tmp_path / "large.inp", 60, 50, "LPS", "H-W", seed=11)
+    result, heads, _ = assert_matches_epanet(path, tmp_path)
+    assert len(heads) > 3000
+    t = result.timings
+    print(f"\nlarge network: {len(heads)} nodes, {len(result.flows)} links; "
+          + ", ".join(f"{k} {v:.2f} s" for k, v in t.items()))
+
+
+# -- analytic checks (no EPANET) -----------------------------------------------------------
+
+def _two_reservoirs(tmp_path, extra=""):
+    text = f"""[TITLE]
+two reservoirs and one pipe
+[RESERVOIRS]
+ R1 100
+ R2 80
+[PIPES]
+ P1 R1 R2 1000 300 100 0 {extra}
+[OPTIONS]
+ Units LPS
+ Headloss H-W
+[END]
+"""
+    path = tmp_path / "two.inp"
+    path.write_text(text)
+    return path
+
+
+def test_hazen_williams_flow_between_two_reservoirs(tmp_path):
+    # h = 10.667 L C^-1.852 d^-4.871 Q^1.852 (EPANET's 4.727 in ft-cfs: 10.6668)
+    result = solve_steady(_two_reservoirs(tmp_path))
+    Q = (20.0 / (10.6668 * 1000.0 / (100.0 ** 1.852 * 0.3 ** 4.871))) ** (1 / 1.852)
+    assert result.flows["P1"] == pytest.approx(Q, rel=1e-4)
+
+
+def test_check_valve_stops_reverse_flow(tmp_path):
+    result = solve_steady(_two_reservoirs(tmp_path, "CV").parent / "two.inp")
+    assert result.flows["P1"] > 0  # forward: open
+    path = tmp_path / "rev.inp"
+    path.write_text((tmp_path / "two.inp").read_text().replace("P1 R1 R2", "P1 R2 R1"))
+    result = solve_steady(path)
+    assert result.statuses["P1"] == "closed" and abs(result.flows["P1"]) < 1e-14
+
+
+def test_steady_json_writes_heads_and_flows(tmp_path):
+    out = tmp_path / "out" / "net1.json"
+    result = steady_json(os.path.join(NETWORKS, "Net1.inp"), out)
+    data = json.loads(out.read_text())
+    assert set(data) == {"heads", "flows"}
+    assert data["heads"]["2"] == pytest.approx(result.heads["2"])
+    # Net1's tank 2: elevation 850 ft + level 120 ft
+    assert data["heads"]["2"] == pytest.approx(970 * FT, abs=1e-9)
+    assert all(math.isfinite(v) for v in data["flows"].values())
+
+
+def test_reader_converts_to_si():
+    inp = read_inp(os.path.join(NETWORKS, "Net1.inp"))
+    assert inp.units.flow_units == "GPM"
+    j = inp.junctions["10"]
+    assert j.elevation == pytest.approx(710 * FT)
+    assert j.demands[0][0] == pytest.approx(0.0)
+    assert inp.junctions["11"].demands[0][0] == pytest.approx(150 / 448.831 * CFS)
+    assert inp.pipes["10"].diameter == pytest.approx(18 * 0.0254)
+    assert inp.tanks["2"].init_level == pytest.approx(120 * FT)
+    model = build_network(inp)
+    assert model.system.nodes["11"].parameters["demand"].value == pytest.approx(
+        150 / 448.831 * CFS * inp.pattern_value("1", 0.0))
+
+
+# -- malformed files ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name, line, words", [
+    ("bad_section.inp", 7, "unknown section"),
+    ("bad_fields.inp", 7, "expected at least 6 fields"),
+    ("bad_number.inp", 2, "elevation must be a number"),
+    ("bad_node.inp", 7, "unknown node 'J9'"),
+    ("bad_curve.inp", 6, "unknown head curve 'C9'"),
+    ("bad_pattern.inp", 2, "unknown pattern 'P7'"),
+    ("bad_duplicate.inp", 5, "already used"),
+    ("bad_option.inp", 8, "unknown flow units"),
+    ("bad_value.inp", 6, "length must be > 0"),
+])
+def test_malformed_file_names_file_line_and_fault(name, line, words):
+    path = os.path.join(DATA, name)
+    with pytest.raises(DataFileError) as err:
+        read_inp(path)
+    assert err.value.line == line and err.value.path == path
+    msg = str(err.value)
+    assert words in msg and f"{name}:{line}" in msg
+
+
+def test_missing_file_is_a_data_file_error(tmp_path):
+    with pytest.raises(DataFileError, match="cannot read"):
+        read_inp(tmp_path / "nope.inp")
