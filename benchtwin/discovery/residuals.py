@@ -71,13 +71,20 @@ def noise_model(y, block=None):
     floor = 1e-12 * max(np.max(np.abs(y)), 1.0)
     if len(var) == 0:
         return np.full(n, floor)
-    # var = a2 + b2 * y^2 with a2, b2 >= 0, least squares (two unknowns, clip to the boundary)
-    A = np.column_stack([np.ones_like(centres), centres])
-    coef = np.linalg.lstsq(A, var, rcond=None)[0]
-    if coef[0] < 0 or coef[1] < 0:
-        fits = [(np.array([np.mean(var), 0.0]), None),
-                (np.array([0.0, np.sum(var * centres) / max(np.sum(centres ** 2), 1e-300)]), None)]
-        coef = min((c for c, _ in fits), key=lambda c: np.sum((A @ c - var) ** 2))
+    # var = a2 + b2 * y^2 with a2, b2 >= 0, fitted in relative terms (a quiet block
+    # counts as much as a noisy one): least squares reweighted by the fitted variance,
+    # not by each block's own noisy estimate, which would bias the fit low
+    X = np.column_stack([np.ones_like(centres), centres])
+    coef = np.array([np.mean(var), 0.0])
+    for _ in range(4):
+        w = 1.0 / np.maximum(X @ coef, 1e-300)
+        A, rhs = X * w[:, None], var * w
+        new = np.linalg.lstsq(A, rhs, rcond=None)[0]
+        if new[0] < 0 or new[1] < 0:
+            only_a = np.array([max(np.linalg.lstsq(A[:, :1], rhs, rcond=None)[0][0], 0.0), 0.0])
+            only_b = np.array([0.0, max(np.linalg.lstsq(A[:, 1:], rhs, rcond=None)[0][0], 0.0)])
+            new = min((only_a, only_b), key=lambda c: np.sum((A @ c - rhs) ** 2))
+        coef = new
     sigma = np.sqrt(np.maximum(coef[0] + coef[1] * y ** 2, 0.0))
     return np.maximum(sigma, floor)
 

@@ -199,13 +199,12 @@ def _outputs_from_table(module, csys, inputs, columns, sample, time_column, n=12
         ins = {ch.path: Table(t, np.asarray(sample[ch.column][:n], float) / ch.gain, "zoh")
                for ch in inputs}
     else:
-        t = np.linspace(0.0, 30.0, n + 1)
-        ins = {}
-        for k, path in enumerate(info.u_paths):
-            u0 = info.u_start[k] if info.u_start[k] != 0 else 1.0
-            ins[path] = Table(t, u0 * (1.0 + 0.1 * (np.arange(len(t)) >= n // 2)), "zoh")
+        t = None
     try:
-        res = Simulator(csys).simulate(t[-1], t0=t[0], t=t, inputs=ins)
+        if t is not None:
+            res = Simulator(csys).simulate(t[-1], t0=t[0], t=t, inputs=ins)
+        else:  # no data rows: the example's own study is the probe
+            res = module.run()
         table = module.table(res)
     except Exception:  # noqa: BLE001 -- a model that cannot run the probe leaves columns unmatched
         return []

@@ -38,7 +38,9 @@ def cooling_data(seed=0, t_end=1800.0, step=1.0, noise=True, **build_kwargs):
     ----------
     seed : int
     t_end, step : float, s
-        Record length and sample interval (the benchmark: 1800 s at 1 s).
+        Record length and sample interval (the benchmark: 1800 s at 1 s). A
+        shorter record keeps the benchmark's three load steps, at a third and
+        two thirds of ``t_end``.
     noise : bool
     **build_kwargs : options and parameter overrides of the richer model
         (``thermostat=True``, ``hose_heat_loss=True, UA_hose=30.0``,
@@ -53,8 +55,9 @@ def cooling_data(seed=0, t_end=1800.0, step=1.0, noise=True, **build_kwargs):
     ref = cl.reference()
     t = np.arange(0.0, t_end + 0.5 * step, step)
     frame = pd.DataFrame({"time_s": t})
+    stretch = float(ref.time_s.iloc[-1]) / t_end
     for col in ("heat_W", "pump_speed_rpm", "air_mass_flow_kg_s"):
-        k = np.searchsorted(ref.time_s.to_numpy(), t, side="right") - 1
+        k = np.searchsorted(ref.time_s.to_numpy(), t * stretch + 1e-9, side="right") - 1
         frame[col] = ref[col].to_numpy()[np.clip(k, 0, len(ref) - 1)]
     res = cl.run(frame, system=cl.build(**build_kwargs), rtol=1e-8, atol=1e-8)
     table = cl.table(res)
