@@ -75,9 +75,11 @@ def noise_model(y, block=None):
     # counts as much as a noisy one): least squares reweighted by the fitted variance,
     # not by each block's own noisy estimate, which would bias the fit low
     X = np.column_stack([np.ones_like(centres), centres])
-    coef = np.array([np.mean(var), 0.0])
-    for _ in range(4):
-        w = 1.0 / np.maximum(X @ coef, 1e-300)
+    coef = np.array([np.median(var), 0.0])
+    for _ in range(6):
+        fitted = np.maximum(X @ coef, 1e-300)
+        # blocks in a fast transient carry signal curvature too: leave them out
+        w = np.where(var > 2.0 * fitted, 0.0, 1.0 / fitted)
         A, rhs = X * w[:, None], var * w
         new = np.linalg.lstsq(A, rhs, rcond=None)[0]
         if new[0] < 0 or new[1] < 0:
