@@ -84,9 +84,11 @@ def test_check_reports_the_structure(tmp_path):
 
 @pytest.mark.parametrize("fmt, ext", [("graphml", "graphml"), ("dot", "dot"), ("json", "json"),
                                       ("latex", "tex"), ("markdown", "md")])
-def test_graph_formats(tmp_path, fmt, ext):
-    out = bt("graph", "thermal_rc", "--format", fmt, cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
+def test_graph_formats(tmp_path, monkeypatch, capsys, fmt, ext):
+    # in-process (the subprocess path is covered by the next test): one interpreter start less
+    monkeypatch.chdir(tmp_path)
+    assert main(["graph", "thermal_rc", "--format", fmt]) == 0
+    assert f"thermal_rc.{ext}" in capsys.readouterr().out
     path = tmp_path / f"thermal_rc.{ext}"
     text = path.read_text()
     if fmt == "graphml":
