@@ -118,7 +118,7 @@ def build_parser():
     p.add_argument("system", help="system or example name")
     p.add_argument("data", help="CSV of measurements, time_s column first")
     p.add_argument("--json", help="JSON report (default: DATA_report.json)")
-    p.add_argument("--plot", help="PNG report (default: DATA_report.png)")
+    p.add_argument("--plot", help="PNG report (default: none)")
     p.add_argument("--map", action="extend", nargs="+", default=[], metavar="COLUMN=VARIABLE",
                    help="map a data column to a variable path (repeatable)")
     p.set_defaults(func=cmd_discover)
@@ -319,10 +319,9 @@ def cmd_discover(args):
         mapping[col.strip()] = var.strip()
     stem = os.path.splitext(os.path.basename(args.data))[0]
     json_path = args.json or f"{stem}_report.json"
-    plot_path = args.plot or f"{stem}_report.png"
     from .discovery import discover_cli  # lazy: calibration machinery loads only here
-    discover_cli(args.system, args.data, json_path, plot_path, mapping)
-    print(f"wrote {json_path} and {plot_path}")
+    discover_cli(args.system, args.data, json_path, args.plot, mapping)
+    print(f"wrote {json_path}" + (f" and {args.plot}" if args.plot else ""))
     return 0
 
 

@@ -203,6 +203,8 @@ def test_discover_delegates_with_mapping(tmp_path, monkeypatch, capsys):
     assert main(argv) == 0
     assert calls == [("cooling_loop", "data.csv", "r.json", "r.png",
                       {"T_out_K": "radiator.T", "Q_m3_s": "pump.V_flow"})]
+    assert main(["discover", "s", "d.csv"]) == 0  # no --plot: no figure, report beside
+    assert calls[-1] == ("s", "d.csv", "d_report.json", None, {})
     assert main(["discover", "s", "d.csv", "--map", "no_equals_sign"]) == 2
     assert "COLUMN=VARIABLE" in capsys.readouterr().err
 
