@@ -78,6 +78,10 @@ def system_info(s):
         [EquationInfo(e.describe()) for e in s.alg_origins], dict(s.stats))
 
 
+#: sparse linear solver inside IDAS/CVODES Newton steps (CasADi plugin name)
+LINEAR_SOLVER = "csparse"
+
+
 class CompiledSystem:
     """The DAE as CasADi ``Function`` objects.
 
@@ -161,7 +165,8 @@ class CompiledSystem:
         key = (solver, tuple(np.round(grid, 12)), rtol, atol, max_step)
         f = self._integrators.get(key)
         if f is None:
-            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000}
+            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
+                    "linear_solver": LINEAR_SOLVER}
             if max_step:
                 opts["max_step_size"] = max_step
             if solver == "idas":

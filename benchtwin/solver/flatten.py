@@ -17,6 +17,7 @@ import casadi as ca
 
 from ..components.component import as_equations
 from ..components.ports import Port, SignalPort
+from ..components.variables import Variable
 from ..errors import ConnectionError_
 
 
@@ -155,10 +156,13 @@ def flatten(root, interface=None):
                 stream_of[sv.sym.element_hash()] = (cs, port, k)
 
     if instream_syms:
-        repl = []
+        repl, cache = [], {}
         for ins in instream_decls:
             cs, port, k = stream_of[ins.of.sym.element_hash()]
-            repl.append(_mixing(cs, port, k))
+            repl.append(_mixing(cs, port, k, cache))
+        for v, e in cache.get("_new", []):
+            variables.append(v)
+            equations.append(e)
         old = ca.vertcat(*instream_syms)
         new = ca.vertcat(*repl)
         res = ca.substitute([e.residual for e in equations], [old], [new]) if equations else []
@@ -255,18 +259,49 @@ def _signal_equations(cs, equations, interface):
     return [u]
 
 
-def _mixing(cs, port, k):
-    """Stream value arriving at ``port``: Modelica's inStream for set ``cs``."""
+#: connection sets up to this size mix exactly as Modelica's inStream (excluding the
+#: receiving port); larger ones share one mixed value, so a junction of n ports costs O(n)
+EXACT_MIXING_PORTS = 3
+
+
+def _mixing(cs, port, k, cache):
+    """Stream value arriving at ``port``: Modelica's inStream for set ``cs``.
+
+    ``cache`` maps a large set to its mixed-value variable; it collects the new
+    variables and equations that :func:`flatten` adds.
+    """
     others = [p for p in cs.ports if p is not port]
     if not others:
         return port.stream_vars[k].sym
     if len(others) == 1:
         return others[0].stream_vars[k].sym
-    eps = 1e-6 * port.flow_var.nominal
+    if len(cs.ports) > EXACT_MIXING_PORTS:
+        # one mixed value per set, an unknown of its own, so a junction of n ports
+        # adds O(n) incidence instead of n^2; the receiving port's own weight is ~0
+        # whenever it receives (it draws from the node), so this equals inStream there
+        key = (id(cs), k)
+        if key not in cache:
+            sv = port.stream_vars[k]
+            root_owner = cs.ports[0].owner
+            v = Variable(f"mix_{sv.name.split('.')[-1]}", root_owner, start=sv.start,
+                         unit=sv.unit, nominal=sv.nominal)
+            v.path = f"{_set_name(cs)}.{sv.name.split('.')[-1]}_mix"
+            num, den = _weighted_sums(cs.ports, k, port.flow_var.nominal)
+            cache[key] = v
+            cache.setdefault("_new", []).append(
+                (v, FlatEquation(den * v.sym - num, _set_name(cs), "stream mixing", "connection")))
+        return cache[key].sym
+    num, den = _weighted_sums(others, k, port.flow_var.nominal)
+    return num / den
+
+
+def _weighted_sums(ports, k, nominal):
+    """(sum w h, sum w) over ``ports``, w the smooth inflow into the node."""
+    eps = 1e-6 * nominal
     num, den = ca.SX(0), ca.SX(0)
-    for p in others:
+    for p in ports:
         m = p.flow_var.sym
         w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
         num += w * p.stream_vars[k].sym
         den += w
-    return num / den
+    return num, den
