@@ -148,11 +148,19 @@ class CompiledSystem:
         self.event_updates = state["event_updates"]
         self.nx, self.nz, self.np, self.nu = state["sizes"]
         self.sdae = None
+        self._maps = {}
         self.x = ca.SX.sym("x", self.nx)
         self.z = ca.SX.sym("z", self.nz)
         self.p = ca.SX.sym("p", self.np)
         self.u = ca.SX.sym("u", self.nu)
         self._integrators = {}
+
+    def output_map(self, n):
+        """``out`` mapped over ``n`` time points, built once per ``n``."""
+        cache = self.__dict__.setdefault("_maps", {})
+        if n not in cache:
+            cache[n] = self.out.map(n)
+        return cache[n]
 
     @property
     def solver(self):

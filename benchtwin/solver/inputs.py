@@ -40,10 +40,13 @@ class Table:
         self.t, self.v, self.kind = t, v, kind
 
     def __call__(self, t):
+        """Value at ``t`` (a float, or an array of times)."""
         if self.kind == "linear":
-            return float(np.interp(t, self.t, self.v))
-        k = np.searchsorted(self.t, t, side="right") - 1
-        return float(self.v[max(k, 0)])
+            v = np.interp(t, self.t, self.v)
+        else:
+            k = np.searchsorted(self.t, t, side="right") - 1
+            v = self.v[np.maximum(k, 0)]
+        return float(v) if np.ndim(v) == 0 else v
 
     def left(self, t):
         """Value just before ``t`` (the end of a span)."""

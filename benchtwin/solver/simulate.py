@@ -130,7 +130,7 @@ class Simulator:
                 if len(events) > 10000:
                     raise SimulationError("more than 10000 events: the model chatters",
                                           hint=f"check the event of {events[-1][1]}")
-        U = np.array([[sg.at(tt) for tt in grid] for sg in signals]).reshape(len(signals), len(grid))
+        U = np.array([sg.at(grid) for sg in signals]).reshape(len(signals), len(grid))
         Y = self._outputs(X, Z, P, U, grid)
         stats = dict(self.s.stats, wall_s=_clock.perf_counter() - wall, events=len(events))
         return Result(grid, Y, self.c.output_paths + self.s.u_paths + self.s.p_paths,
@@ -247,7 +247,7 @@ class Simulator:
 
     def _outputs(self, X, Z, P, U, grid):
         n = len(grid)
-        F = self.c.out.map(n)
+        F = self.c.output_map(n)
         Uin = U if U.size else np.zeros((0, n))
         Y = np.array(F(X, Z, P, Uin, grid.reshape(1, -1)))
         return np.vstack([Y.reshape(-1, n), Uin, P])
