@@ -12,7 +12,12 @@ equation becomes ``der(w) = 0``, so the torque is then whatever holds the
 shaft (static friction). When the holding torque exceeds the breakaway
 torque (the law at ``w -> 0``) a second event unlocks it. While sliding,
 ``sign(w)`` is smoothed over ``W_EPS`` rad/s only so that the integrator can
-step past the stop before the event loop has located it. The locked
+step past the stop before the event loop has located it.
+
+Limitation: the breakaway event fires on a rising crossing only, so a shaft
+that locks while the holding torque already exceeds the breakaway torque
+(a drive reversing through zero speed) stays locked; model that case with a
+smooth law instead. The locked
 equation differentiates the flange speed, so connect these elements to a
 flange whose speed is a state (a crankshaft or inertia), not behind a gear.
 
