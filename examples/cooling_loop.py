@@ -133,11 +133,29 @@ def reference(path=None):
     return df
 
 
-def run(data=None, system=None, rtol=1e-9, atol=1e-9, **kw):
-    """Simulate over the time points of ``data`` (DataFrame or CSV path; default the
-    reference), its input columns applied by zero-order hold."""
+#: the benchmark's input schedule: (start s, heat W, pump speed rpm, air kg/s)
+SCHEDULE = [(0.0, 20000.0, 1500.0, 0.6), (600.0, 40000.0, 2500.0, 1.0),
+            (1200.0, 60000.0, 3500.0, 1.4)]
+
+
+def benchmark_inputs(t_end=1800.0, dt=1.0):
+    """The benchmark's inputs sampled every ``dt`` s, as in the reference CSV's first columns."""
     import pandas as pd
-    df = data if isinstance(data, pd.DataFrame) else reference(data)
+    t = np.arange(0.0, t_end + dt / 2, dt)
+    k = np.searchsorted([row[0] for row in SCHEDULE], t, side="right") - 1
+    sched = np.array(SCHEDULE)[k]
+    return pd.DataFrame({"time_s": t, "heat_W": sched[:, 1], "pump_speed_rpm": sched[:, 2],
+                         "air_mass_flow_kg_s": sched[:, 3]})
+
+
+def run(data=None, system=None, rtol=1e-9, atol=1e-9, **kw):
+    """Simulate over the time points of ``data`` (DataFrame or CSV path), its input
+    columns applied by zero-order hold; default the benchmark's own schedule."""
+    import pandas as pd
+    if data is None:
+        df = benchmark_inputs()
+    else:
+        df = data if isinstance(data, pd.DataFrame) else reference(data)
     t = df["time_s"].to_numpy(dtype=float)
     inputs = {name: Table(t, df[col].to_numpy(dtype=float), "zoh")
               for name, col in INPUTS.items()}
