@@ -4,7 +4,7 @@ The data come from the richer variants of the reference examples (the
 library's thermostat, a fouled radiator, a worn pump, hose heat loss,
 Coulomb and Stribeck friction), with seeded sensor noise: 0.15 K on
 temperatures, 0.5 % of reading on flow, 0.2 rad/s on speed. The starting
-model is always the nominal example. Cooling runs use a 900 s record at 3 s
+model is always the nominal example. Cooling runs use a 900 s record at 1 s
 (the benchmark's three load steps, compressed) and are marked slow; the
 full 1800 s records run only with BENCHTWIN_FULL=1.
 """
@@ -108,7 +108,7 @@ def test_cli_entry_writes_report_and_plot(tmp_path):
 
 # -- cooling loop --------------------------------------------------------------
 def test_cooling_noise_only_adds_nothing():
-    frame = cooling_data(seed=21, t_end=900.0, step=3.0)
+    frame = cooling_data(seed=21, t_end=900.0, step=1.0)
     rep = discover("cooling_loop", frame).report
     assert rep["verdict"] == "no_discrepancy" and rep["added"] == [], rep["log"]
     assert all(rep["rms_after"][c] <= 1.2 * rep["noise"][c] for c in rep["noise"])
@@ -125,13 +125,13 @@ COOLING_CASES = [
 @pytest.mark.slow
 @pytest.mark.parametrize("effect, hidden", COOLING_CASES, ids=[c[0] for c in COOLING_CASES])
 def test_cooling_effect_named(effect, hidden):
-    frame = cooling_data(seed=22, t_end=900.0, step=3.0, **hidden)
+    frame = cooling_data(seed=22, t_end=900.0, step=1.0, **hidden)
     check_explained(discover("cooling_loop", frame), frame, [effect])
 
 
 @pytest.mark.slow
 def test_cooling_two_hidden_effects_both_found():
-    frame = cooling_data(seed=23, t_end=900.0, step=3.0, thermostat=True,
+    frame = cooling_data(seed=23, t_end=900.0, step=1.0, thermostat=True,
                          **{"radiator.UA": 1200.0})
     rep = discover("cooling_loop", frame).report
     assert rep["verdict"] == "explained", rep["log"]

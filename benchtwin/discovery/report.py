@@ -153,8 +153,8 @@ def write_plot(d, path):
             ax.legend(fontsize=7)
             ax_r.legend(fontsize=7)
             ax_r.set_ylabel("measured - model")
-    fig.suptitle(f"{d.subject.name}: {d.verdict}; grey: held out, orange: windows over the noise",
-                 fontsize=10)
+    fig.suptitle(f"{d.subject.name}: {d.verdict}\ngrey: held out of the fit; orange: "
+                 "windows over the noise", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

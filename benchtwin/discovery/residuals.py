@@ -76,10 +76,12 @@ def noise_model(y, block=None):
     # not by each block's own noisy estimate, which would bias the fit low
     X = np.column_stack([np.ones_like(centres), centres])
     coef = np.array([np.median(var), 0.0])
-    for _ in range(6):
+    for it in range(6):
         fitted = np.maximum(X @ coef, 1e-300)
-        # blocks in a fast transient carry signal curvature too: leave them out
-        w = np.where(var > 2.0 * fitted, 0.0, 1.0 / fitted)
+        # blocks in a fast transient carry signal curvature too: leave out the ones far
+        # above the fit (a block of 30 samples scatters by about 50 %, so 3.5 times is a
+        # transient, not noise; a tighter cut would bias the estimate low)
+        w = 1.0 / fitted if it == 0 else np.where(var > 3.5 * fitted, 0.0, 1.0 / fitted)
         A, rhs = X * w[:, None], var * w
         new = np.linalg.lstsq(A, rhs, rcond=None)[0]
         if new[0] < 0 or new[1] < 0:
