@@ -60,6 +60,24 @@ class Fluid:
 
 WATER = Fluid()
 
+_TEMPLATES = {}
+
+
+def law_template(key, law, n):
+    """``law`` (a function of ``n`` scalar SX arguments) as a CasADi Function, built once.
+
+    A network has thousands of identical links; each CasADi operation
+    written in Python costs some 30 us, so a law is traced once per ``key``
+    and each part calls the Function on its own symbols, which inlines the
+    same expression in one call.
+    """
+    f = _TEMPLATES.get(key)
+    if f is None:
+        args = [ca.SX.sym(f"a{k}") for k in range(n)]
+        f = ca.Function("law", args, [law(*args)])
+        _TEMPLATES[key] = f
+    return f
+
 
 @dataclass
 class LinkState:

@@ -3,17 +3,24 @@
 The system handed over is the one benchtwin's pipeline built (flatten ->
 structure -> compile): node balances and link laws in the node pressures
 and link flows, with every link status a discrete parameter. Solving it is
-the global gradient algorithm of Todini and Pilati (1988) — Newton's
-method on that system — followed by EPANET's status rules:
+the global gradient algorithm of Todini and Pilati (1988), which is
+Newton's method on that system (CasADi evaluates the residual and its
+sparse Jacobian, SuperLU factors it), with EPANET's status rules on
+EPANET's schedule (``hydsolver.c``):
 
-1. Newton from the given guess until the step and the residual vanish
-   (sparse LU through CasADi's ``csparse``, a backtracking line search
-   when a full step makes the residual grow);
-2. every switching link applies its ``next_status`` rule to the solved
-   heads and flows (check valves, pumps beyond shutoff head, PRV / PSV /
-   FCV active, open or closed), links into full or out of empty tanks
-   close, and caller-supplied rules (pressure controls) act;
-3. if any status changed, Newton again from the last solution; else done.
+* after every Newton step the control valves (PRV, PSV, PBV) apply their
+  ``next_status`` rule to the current heads and flows;
+* every second step up to the tenth, and whenever the relative flow
+  change ``sum |dQ| / sum |Q|`` falls below the accuracy, the other links
+  do too (check valves, pumps asked for more than their shutoff head,
+  FCVs, links that would fill a full or drain an empty tank), and so do
+  caller rules (EPANET's pressure controls);
+* converged with no status change, Newton polishes the solution to
+  machine precision and every rule is checked once more.
+
+Following EPANET's path matters where two sets of statuses are both
+consistent (a valve that, once closed, stays closed): the same steps from
+the same first guess (flows at 1 ft/s) reach the same one.
 
 A group of nodes cut off from every fixed head by closed links has no
 defined head. Its heads are taken as EPANET's limit: the mean of its
@@ -33,6 +40,8 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from scipy.sparse import csc_matrix
+from scipy.sparse.linalg import splu
 
 from ...errors import InitializationError
 from .interfaces import CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
@@ -118,18 +127,20 @@ class NetworkSolver:
         zs, ps = ca.SX.sym("z", c.nz), ca.SX.sym("p", c.np)
         _, alg = c.dae(x, zs, ps, u, t)
         self.F = ca.Function("F", [zs, ps], [alg])
-        jac = ca.jacobian(alg, zs)
-        zm, pm = ca.MX.sym("z", c.nz), ca.MX.sym("p", c.np)
-        Fm = ca.Function("FJ", [zs, ps], [alg, jac])(zm, pm)
-        self.step = ca.Function("step", [zm, pm], [Fm[0], ca.solve(Fm[1], Fm[0], "csparse")])
-        ym = c.out(x, zm, pm, u, t)
-        self.out = ca.Function("out", [zm, pm], [ym])
+        self.FJ = ca.Function("FJ", [zs, ps], [alg, ca.jacobian(alg, zs)])
+        self.out = ca.Function("out", [zs, ps], [c.out(x, zs, ps, u, t)])
 
     # -- Newton -------------------------------------------------------------------
     def newton_step(self, z, p):
         """One Newton step ``z - J^-1 F`` (a flow that must stay positive is halved instead)."""
-        F, dz = self.step(z, ca.DM(p))
-        F, dz = np.array(F).ravel(), np.array(dz).ravel()
+        F, J = self.FJ(z, ca.DM(p))
+        F = np.array(F).ravel()
+        try:
+            # sparse LU with a fill-reducing column order (SuperLU): the KKT
+            # matrix of heads and flows has a zero block, so it needs pivoting
+            dz = splu(csc_matrix(J.sparse())).solve(F)
+        except RuntimeError:  # exactly singular
+            dz = np.full_like(F, np.nan)
         if not np.all(np.isfinite(dz)):
             raise InitializationError(
                 "the network's Jacobian is singular at the current link statuses",

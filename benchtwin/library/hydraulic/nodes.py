@@ -1,6 +1,8 @@
 """Network nodes: junctions that draw a demand, reservoirs and tanks that fix a head."""
 
-from .interfaces import WATER, PartialNode
+import casadi as ca
+
+from .interfaces import WATER, PartialNode, law_template
 
 
 class Junction(PartialNode):
@@ -14,12 +16,15 @@ class Junction(PartialNode):
         self.demand = self.parameter("demand", demand, unit="m3/s",
                                      description="water drawn from the network")
 
+    def law(self, H, z, p, m_flow, demand):
+        f = self.fluid
+        return ca.vertcat(
+            H - z - (p - f.p_ambient) / f.rho_g,  # head
+            m_flow - f.rho * demand)              # mass balance: the demand leaves here
+
     def equations(self):
-        return [
-            self.head_equation(),
-            # mass balance: the demand leaves the network here
-            self.port.m_flow == self.fluid.rho * self.demand,
-        ]
+        args = (self.H, self.z, self.port.p, self.port.m_flow, self.demand)
+        return [law_template(("junction", self.fluid), self.law, len(args))(*args)]
 
 
 class Reservoir(PartialNode):

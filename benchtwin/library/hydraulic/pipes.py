@@ -2,9 +2,11 @@
 
 import math
 
+import casadi as ca
+
 from ...errors import ModelDefinitionError
 from . import losses
-from .interfaces import CLOSED, OPEN, WATER, PartialLink
+from .interfaces import CLOSED, OPEN, WATER, PartialLink, law_template
 
 LOSS_MODELS = ("hazen-williams", "darcy-weisbach", "chezy-manning")
 
@@ -41,22 +43,25 @@ class Pipe(PartialLink):
                                         description="C, roughness (m) or Manning n")
         self.minor_loss = self.parameter("minor_loss", minor_loss, unit="1", min=0.0)
 
-    def head_loss(self):
-        """Friction plus minor loss (m) at the current flow, an expression."""
-        Q, L, d, e = self.Q, self.length, self.diameter, self.roughness
+    def law(self, p_a, p_b, m_flow, height_ab, L, d, e, K, status):
+        """Residual of the pipe law in its symbols (traced once per loss model and fluid)."""
+        f = self.fluid
+        Q = m_flow / f.rho
+        dH = (p_a - p_b) / f.rho_g - height_ab
         if self.loss == "hazen-williams":
             hf = losses.hazen_williams(Q, L, d, e)
         elif self.loss == "darcy-weisbach":
-            hf = losses.darcy_weisbach(Q, L, d, e, self.fluid.nu, self.fluid.g)
+            hf = losses.darcy_weisbach(Q, L, d, e, f.nu, f.g)
         else:
             hf = losses.chezy_manning(Q, L, d, e)
-        return hf + losses.minor_loss(Q, d, self.minor_loss, self.fluid.g)
+        # momentum balance: friction and fittings take the head difference; closed: no flow
+        return ca.if_else(status <= CLOSED, Q, dH - hf - losses.minor_loss(Q, d, K, f.g))
 
     def equations(self):
-        return self.port_equations() + [
-            # momentum balance: friction and fittings take the head difference
-            self.switched(self.dH - self.head_loss()),
-        ]
+        args = (self.port_a.p, self.port_b.p, self.m_flow, self.height_ab, self.length,
+                self.diameter, self.roughness, self.minor_loss, self.status)
+        law = law_template(("pipe", self.loss, self.fluid), self.law, len(args))
+        return self.port_equations() + [law(*args)]
 
     def next_status(self, s):
         """Check valves close on reverse head or flow and reopen on forward head."""
