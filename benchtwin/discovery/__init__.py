@@ -107,7 +107,6 @@ def discover_cli(system, data_path, json_path, plot_path, mapping=None):
 
 def _first_rows(data, n):
     import pandas as pd
-    from .data import DataFileError  # noqa: F401 -- read errors surface in read_measurement
     try:
         frame = data if isinstance(data, pd.DataFrame) else pd.read_csv(data, nrows=n)
         frame = frame.apply(pd.to_numeric, errors="coerce")

@@ -18,7 +18,8 @@ from ..errors import DataFileError
 PLAUSIBLE = {
     "_K": (150.0, 1500.0, "temperatures in kelvin lie between 150 and 1500 K; "
                           "degrees Celsius? add 273.15"),
-    "_rad_s": (-3000.0, 3000.0, "angular speeds in rad/s stay below 3000; rpm? multiply by pi/30"),
+    "_rad_s": (-2000.0, 2000.0, "engine speeds in rad/s stay below 2000 (19000 rpm); rpm? "
+                                "multiply by pi/30"),
     "_rpm": (-30000.0, 30000.0, "speeds in rpm stay below 30000"),
     "_m3_s": (-1.0, 1.0, "volume flows of a cooling circuit are below 1 m3/s; "
                          "litres per minute? divide by 60000"),

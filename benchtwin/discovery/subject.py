@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .model import Channel, Free
+from .model import Channel
 
 UNIT_SUFFIXES = ("_K", "_W", "_rpm", "_kg_s", "_m3_s", "_rad_s", "_Pa", "_s", "_m", "_N_m")
 

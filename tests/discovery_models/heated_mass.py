@@ -7,7 +7,7 @@ no catalogue effect names, so discovery has to find it by regression.
 
 import numpy as np
 
-from benchtwin import Component, Table, connect, der, simulate
+from benchtwin import Component, Table, connect, simulate
 from benchtwin.components import THERMAL
 from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, PrescribedHeatFlow, \
     ThermalConductor
@@ -44,7 +44,6 @@ def build(extra_loss=0.0):
         connect(s.mass.port, s.loss.port_a)
         connect(s.loss.port_b, s.ambient.port)
     connect(s.input("heat", unit="W"), s.heater.Q_flow)
-    _ = der
     return s
 
 

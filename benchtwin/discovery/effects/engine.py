@@ -6,8 +6,6 @@ inertia's): extra friction elements are grafted in parallel there, or the
 example's own ``friction=`` option swaps the friction law.
 """
 
-import math
-
 from ...components import ROTATIONAL, Component
 from ..model import Free
 from .base import Attachment, Effect, accepts_option, connected_to, find_components
@@ -136,4 +134,3 @@ class StribeckFrictionEffect(Effect):
 
 
 EFFECTS = [CoulombFrictionEffect(), StribeckFrictionEffect(), WindageEffect()]
-_ = math
