@@ -113,3 +113,29 @@ def test_init_report_names_fixed_and_solved():
     assert any(k.endswith("m_flow") for k in res.init.solved)
     assert res.init.residual < 1e-8
     assert "fixed (1 states" in str(res.init)
+
+
+def test_system_without_states_is_solved_quasi_statically():
+    """A pressure-driven network with a ramped source: flows follow sqrt(dp / K) in time."""
+    from models import QuadraticPipe
+    from benchtwin import HYDRAULIC
+
+    class RampSource(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.port = self.port("port", HYDRAULIC, reference=True)
+            self.p_set = self.input("p_set", unit="Pa", start=1e5)
+
+        def equations(self):
+            return [self.port.p == self.p_set]
+
+    s = bt.Component("quasi")
+    s.src = RampSource("src")
+    s.sink = PressureSource("sink", p=1e5)
+    s.pipe = QuadraticPipe("pipe", K=1e4)
+    bt.connect(s.src.port, s.pipe.port_a)
+    bt.connect(s.pipe.port_b, s.sink.port)
+    ramp = bt.Table([0.0, 10.0], [1.1e5, 2e5], kind="linear")
+    res = bt.simulate(s, 10.0, dt=1.0, inputs={"src.p_set": ramp})
+    dp = np.interp(res.t, [0, 10], [1e4, 1e5])
+    assert np.allclose(res["pipe.m_flow"], np.sqrt(dp / 1e4), rtol=1e-9)

@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError, SimulationError
-from .initialize import consistent_initial
+from .initialize import algebraic_solver, consistent_initial
 from .inputs import make_signals
 from .results import Result
 
@@ -102,7 +102,7 @@ class Simulator:
                 ua = np.array([sg.at(ta) for sg in signals])
                 ub = np.array([sg.before(tb) if not sg.linear else sg.at(tb) for sg in signals])
                 xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver, max_step)
-                hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub)
+                hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub, rtol, atol)
                 if hit is None:
                     n_out = len(idx)
                     X[:, k + 1:k + 1 + n_out] = xs[:, :n_out]
@@ -150,6 +150,8 @@ class Simulator:
         return np.linspace(t0, t_end, max(n, 1) + 1)
 
     def _integrate(self, pts, x, z, p, ua, ub, rtol, atol, solver, max_step):
+        if self.c.nx == 0:
+            return self._quasi_static(pts, z, p, ua, ub, atol)
         t0, span = pts[0], pts[-1] - pts[0]
         tau = (pts - t0) / span
         ms = max_step / span if max_step else None
@@ -173,10 +175,25 @@ class Simulator:
                                   hint="check parameters and start values")
         return xs, zs
 
+    def _quasi_static(self, pts, z, p, ua, ub, atol):
+        """A system without states: its algebraic equations solved at each point."""
+        solver = algebraic_solver(self.c)
+        span = pts[-1] - pts[0]
+        zs = np.zeros((self.c.nz, len(pts) - 1))
+        for j, tt in enumerate(pts[1:]):
+            u = ua + (tt - pts[0]) / span * (ub - ua)
+            z, res, _ = solver.solve(z, np.concatenate([p, u, [tt]]))
+            if not res < max(atol, 1e-8) * 1e3:
+                raise SimulationError(f"the algebraic equations have no solution near t = {tt:.6g} s "
+                                      f"(residual {res:.3g})",
+                                      hint="check inputs and parameters at that time")
+            zs[:, j] = z
+        return np.zeros((0, len(pts) - 1)), zs
+
     def _g(self, x, z, p, u, t):
         return np.array(self.c.events(x, z, p, u, t)).ravel()
 
-    def _first_crossing(self, pts, x0, z0, xs, zs, p, ua, ub):
+    def _first_crossing(self, pts, x0, z0, xs, zs, p, ua, ub, rtol, atol):
         if not self.s.events:
             return None
         span = pts[-1] - pts[0]
@@ -190,18 +207,18 @@ class Simulator:
                 xa = x0 if j == 1 else xs[:, j - 2]
                 za = z0 if j == 1 else zs[:, j - 2]
                 return self._locate(pts[j - 1], pts[j], xa, za, g_prev, g, crossed, p, ua, ub,
-                                    pts[0], span) + ()
+                                    pts[0], span, rtol, atol)
             g_prev = g
         return None
 
-    def _locate(self, ta, tb, xa, za, ga, gb, crossed, p, ua, ub, t_span0, span):
+    def _locate(self, ta, tb, xa, za, ga, gb, crossed, p, ua, ub, t_span0, span, rtol, atol):
         """Illinois iteration on the earliest crossing in (ta, tb]."""
         def state_at(tt):
             if tt <= ta:
                 return xa, za
             pts = np.array([ta, tt])
             uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
-            xs, zs = self._integrate(pts, xa, za, p, uu(ta), uu(tt), 1e-10, 1e-12, None, None)
+            xs, zs = self._integrate(pts, xa, za, p, uu(ta), uu(tt), rtol, atol, None, None)
             return xs[:, -1], zs[:, -1]
 
         uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
