@@ -144,18 +144,26 @@ def write_grid_inp(path, nx, ny, units="LPS", headloss="H-W", seed=1, valves=Tru
             pipe(prev, name, d=0.15)
             prev = name
         pipe(f"J{nx - 1}_0", "PS_in", d=0.2)
-        pipe("PS_out", f"J{nx - 2}_0", d=0.2)
+        pipe("PS_out", "R2", d=0.2)  # drains to the low reservoir: the PSV holds PS_in
         pipe(f"J0_{ny - 1}", "FC_in", d=0.2)
         pipe("G_in", f"J1_{ny - 1}", d=0.2)
+    pipe("R2", f"J{nx - 1}_0", d=0.15, status="CV")  # would run backwards: stays closed
     lines.append(f" P_in R2 PU_in {10 * L:.10g} {0.4 * D:.10g} {rough():.10g}")
-    lines += ["", "[PUMPS]", " PU1 PU_in PU_out HEAD C1", "", "[VALVES]"]
+    power = 15.0 if si else 15.0 / 0.7457  # kW or hp
+    lines += ["", "[PUMPS]", " PU1 PU_in PU_out HEAD C1", " PU2 PU_in PU_out HEAD C3 SPEED 0.9",
+              f" PU3 PU_in PU_out POWER {power:.10g}", " PU4 PU_in PU_out HEAD C4", "",
+              "[VALVES]"]
     if valves:
         lines += [f" V_PRV J{nx // 3}_{ny // 3} Z0 {0.15 * D:.10g} PRV {30 * P:.10g} 0",
-                  f" V_PSV PS_in PS_out {0.2 * D:.10g} PSV {45 * P:.10g} 0",
+                  f" V_PSV PS_in PS_out {0.2 * D:.10g} PSV {88 * P:.10g} 0",
                   f" V_FCV FC_in FC_out {0.2 * D:.10g} FCV {2e-3 * Qf:.10g} 0",
                   f" V_TCV FC_out G_in {0.2 * D:.10g} TCV 8 0",
                   f" V_GPV G_in G_out {0.2 * D:.10g} GPV C2 0"]
     lines += ["", "[CURVES]", f" C1 {0.06 * Qf:.10g} {70 * L:.10g}",
+              *[f" C3 {q * Qf:.10g} {h * L:.10g}" for q, h in
+                ((0.0, 85.0), (0.02, 80.0), (0.05, 66.0), (0.08, 40.0))],
+              *[f" C4 {q * Qf:.10g} {h * L:.10g}" for q, h in
+                ((0.0, 75.0), (0.03, 65.0), (0.06, 30.0))],
               f" C2 0 0", f" C2 {2e-3 * Qf:.10g} {1.5 * L:.10g}", f" C2 {10e-3 * Qf:.10g} {9 * L:.10g}",
               "", "[PATTERNS]", " 1 0.8 1.2 1.0", " 2 1.4 0.6", "",
               "[OPTIONS]", f" Units {units}", f" Headloss {headloss}", "", "[TIMES]",
@@ -178,9 +186,43 @@ def test_generated_network_matches_epanet_in_every_unit_system(units, headloss, 
     z0 = result.model.inp.junctions["Z0"].elevation
     assert result.heads["Z0"] - z0 == pytest.approx(result.model.inp.valves["V_PRV"].setting,
                                                     abs=1e-9)
+    ps = result.model.inp.junctions["PS_in"].elevation
+    assert st["V_PSV"] == "active" and result.heads["PS_in"] - ps == pytest.approx(
+        result.model.inp.valves["V_PSV"].setting, abs=1e-9)
     if st["V_FCV"] == "active":
         assert result.flows["V_FCV"] == pytest.approx(result.model.inp.valves["V_FCV"].setting,
                                                       rel=1e-9)
+
+
+def test_tank_limit_timer_and_pressure_controls_match_epanet(tmp_path):
+    # T1 starts full: the pipe that would fill it closes; P3 closes by a timer at
+    # t = 0, P6 by a pressure control on J2 once the network is solved
+    result, _, _ = assert_matches_epanet(os.path.join(DATA, "controls.inp"), tmp_path)
+    assert result.statuses["P2"] == "closed (tank limit)"
+    assert result.statuses["P3"] == "closed" and result.statuses["P6"] == "closed"
+
+
+def test_generic_steady_solver_agrees_at_the_settled_statuses():
+    # two solvers on one compiled system: benchtwin's generic steady state
+    # (CasADi Newton, dense start at the parts' start values) and the network solver
+    from benchtwin.io.epanet import compile_network
+    from benchtwin.solver.steady import steady_state
+    result = solve_steady(os.path.join(NETWORKS, "Net3.inp"))
+    csys = compile_network(result.model)
+    ss = steady_state(csys, result.solution.p, np.zeros(0))
+    net = result.model.system
+    for nid, comp in net.nodes.items():
+        assert ss[f"{comp.path}.H"] == pytest.approx(result.heads[nid], abs=1e-8)
+    for lid, comp in net.links.items():
+        assert ss[f"{comp.path}.m_flow"] / comp.fluid.rho == pytest.approx(
+            result.flows[lid], abs=1e-10)
+
+
+def test_benchtwin_does_not_import_wntr():
+    import subprocess
+    import sys
+    code = "import sys, benchtwin.io.epanet; sys.exit('wntr' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 
 def test_unit_systems_give_one_answer(tmp_path):
