@@ -16,7 +16,7 @@ import pandas as pd
 from ..errors import InputError
 from ..solver import CompiledSystem, build
 from .store import CaseStore
-from .worker import run_case
+from .worker import install, run_batch, run_case
 
 
 @dataclass
@@ -114,21 +114,29 @@ class Study:
                     self._finish(run_case(self._payload, self.spec, case, self._values(case)))
                     bar.update(1)
             elif executor == "process":
-                with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-                    self._drain(pool, todo, bar)
+                n = workers or os.cpu_count()
+                # the system travels once per worker (initializer), cases in batches
+                with ProcessPoolExecutor(max_workers=n, initializer=install,
+                                         initargs=(self._payload,)) as pool:
+                    self._drain(pool, todo, bar, None, n)
             elif isinstance(executor, Executor):
-                self._drain(executor, todo, bar)
+                self._drain(executor, todo, bar, self._payload,
+                            getattr(executor, "_max_workers", None) or os.cpu_count())
             else:
                 raise InputError(f"executor must be 'inline', 'process' or an Executor, got {executor!r}")
         finally:
             bar.close()
         return self.results()
 
-    def _drain(self, pool, todo, bar):
-        futures = [pool.submit(run_case, self._payload, self.spec, c, self._values(c)) for c in todo]
+    def _drain(self, pool, todo, bar, payload, workers):
+        size = max(1, min(16, len(todo) // (4 * max(1, workers))))  # a few batches per worker
+        batches = [todo[i:i + size] for i in range(0, len(todo), size)]
+        futures = [pool.submit(run_batch, payload, self.spec, [(c, self._values(c)) for c in b])
+                   for b in batches]
         for fut in as_completed(futures):
-            self._finish(fut.result())
-            bar.update(1)
+            for record in fut.result():
+                self._finish(record)
+                bar.update(1)
 
     def _todo(self, retry_failed):
         done = set()

@@ -17,14 +17,47 @@ from ..solver.simulate import Simulator
 _systems = {}  # payload digest -> Simulator, one per worker process
 
 
+_last = [None, None]  # (payload object, its digest): skip rehashing the same bytes
+
+
 def _simulator(payload):
-    key = hashlib.sha1(payload).hexdigest()
+    if _last[0] is payload:
+        key = _last[1]
+    else:
+        key = hashlib.sha1(payload).hexdigest()
+        _last[0], _last[1] = payload, key
     sim = _systems.get(key)
     if sim is None:
         sim = Simulator(pickle.loads(payload))
         _systems.clear()  # one system at a time per worker
+        _payloads.clear()
         _systems[key] = sim
+        _payloads[key] = payload
     return sim
+
+
+def install(payload):
+    """Process-pool initializer: unpickle the system once in each worker."""
+    _simulator(payload)
+
+
+def run_batch(payload, spec, batch):
+    """Run several cases in one task (``batch``: list of (case id, values)).
+
+    ``payload`` may be None in a worker prepared by :func:`install`.
+    """
+    if payload is None:
+        payload = _installed_payload()
+    return [run_case(payload, spec, c, v) for c, v in batch]
+
+
+def _installed_payload():
+    if not _systems:
+        raise RuntimeError("worker has no system: use install() as the pool initializer")
+    return next(iter(_payloads.values()))
+
+
+_payloads = {}
 
 
 def run_case(payload, spec, case_id, values):
