@@ -202,6 +202,16 @@ def test_tank_limit_timer_and_pressure_controls_match_epanet(tmp_path):
     assert result.statuses["P3"] == "closed" and result.statuses["P6"] == "closed"
 
 
+def test_nodes_cut_off_by_closed_pipes(tmp_path):
+    # no open path joins J3-J4 or J5 to the reservoir: their head is EPANET's
+    # limit, the mean head across the closed pipes around them
+    result, _, _ = assert_matches_epanet(os.path.join(DATA, "isolated.inp"), tmp_path)
+    assert result.solution.isolated == ["J3", "J4", "J5"]
+    assert result.heads["J5"] == pytest.approx(result.heads["J1"], abs=1e-12)
+    assert result.heads["J3"] == pytest.approx(result.heads["J2"], abs=1e-12)
+    assert all(abs(result.flows[k]) < 1e-12 for k in ("P3", "P4", "P5", "P6", "P7"))
+
+
 def test_generic_steady_solver_agrees_at_the_settled_statuses():
     # two solvers on one compiled system: benchtwin's generic steady state
     # (CasADi Newton, dense start at the parts' start values) and the network solver

@@ -44,10 +44,10 @@ from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import splu
 
 from ...errors import InitializationError
-from .interfaces import CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
-from .nodes import Tank
+from .interfaces import ACTIVE, CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
+from .nodes import Reservoir, Tank
 from .pumps import Pump
-from .valves import PBV, PRV, PSV
+from .valves import FCV, PBV, PRV, PSV
 
 
 @dataclass
@@ -118,6 +118,68 @@ class NetworkSolver:
         self.node_pos = {nid: k for k, nid in enumerate(self.node_ids)}
         self.z_node = np.array([nodes[n].parameters["z"].value for n in self.node_ids])
         self._functions()
+        self._node_equations()
+
+    def _node_equations(self):
+        """Where each node sits in the system: its pressure column and its balance row.
+
+        Used only for nodes cut off by closed links, whose heads the
+        equations leave undetermined.
+        """
+        c = self.csys
+        zs, ps = ca.SX.sym("z", c.nz), ca.SX.sym("p", c.np)
+        H = ca.Function("out", [zs, ps], [c.out(ca.DM.zeros(0, 1), zs, ps,
+                                                ca.DM(np.asarray(c.info.u_start).reshape(-1, 1)),
+                                                0.0)])(zs, ps)[self.head_out.tolist()]
+        rows, cols = ca.jacobian_sparsity(H, zs).get_triplet() if c.nz else ([], [])
+        per_node = {}
+        for r, col in zip(rows, cols):
+            per_node.setdefault(r, []).append(col)
+        self.node_col = {k: v[0] for k, v in per_node.items() if len(v) == 1}
+        label_pos = {f"{n.path}.port": k for k, n in enumerate(self.nodes.values())}
+        self.node_row = {}
+        for i, eq in enumerate(c.info.alg_origins):
+            text = eq.text
+            if text.startswith("connect(") and "(flows sum to zero)" in text:
+                for port in text[len("connect("):text.index(")")].split(", "):
+                    if port in label_pos:
+                        self.node_row[label_pos[port]] = i
+        self.fixed = np.array([isinstance(n, (Tank, Reservoir)) for n in self.nodes.values()])
+        self._groups_key, self._groups = None, []
+
+    def isolated_groups(self, p):
+        """Groups of nodes that no open link joins to a fixed head, at statuses ``p``."""
+        key = p[self.status_p[self.status_p >= 0]].tobytes()
+        if key == self._groups_key:
+            return self._groups
+        parent = list(range(len(self.node_ids)))
+
+        def find(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        fixed = self.fixed.copy()
+        for k, ln in enumerate(self.links):
+            a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
+            st = int(round(p[self.status_p[k]])) if self.status_p[k] >= 0 else OPEN
+            if st <= CLOSED:
+                continue
+            if st == ACTIVE and isinstance(ln.component, (PRV, PSV, FCV)):
+                # an active PRV fixes the head below it, a PSV the head above; an FCV only a flow
+                if isinstance(ln.component, PRV):
+                    fixed[b] = True
+                elif isinstance(ln.component, PSV):
+                    fixed[a] = True
+                continue
+            parent[find(a)] = find(b)
+        groups = {}
+        for i in range(len(parent)):
+            groups.setdefault(find(i), []).append(i)
+        self._groups = [g for g in groups.values() if not fixed[g].any()]
+        self._groups_key = key
+        return self._groups
 
     def _functions(self):
         c = self.csys
@@ -135,10 +197,22 @@ class NetworkSolver:
         """One Newton step ``z - J^-1 F`` (a flow that must stay positive is halved instead)."""
         F, J = self.FJ(z, ca.DM(p))
         F = np.array(F).ravel()
+        J = csc_matrix(J.sparse())
+        pins = self._pins(p)
+        if pins:
+            # a group cut off by closed links has no head level: its balances
+            # sum to its demand alone, so one of them is replaced by "keep
+            # this pressure" (the level is set afterwards, see fill_isolated)
+            J = J.tolil()
+            for row, col in pins:
+                J.rows[row], J.data[row] = [col], [1.0]
+            J = J.tocsc()
+            F = F.copy()
+            F[[r for r, _ in pins]] = 0.0
         try:
             # sparse LU with a fill-reducing column order (SuperLU): the KKT
             # matrix of heads and flows has a zero block, so it needs pivoting
-            dz = splu(csc_matrix(J.sparse())).solve(F)
+            dz = splu(J).solve(F)
         except RuntimeError:  # exactly singular
             dz = np.full_like(F, np.nan)
         if not np.all(np.isfinite(dz)):
@@ -148,6 +222,15 @@ class NetworkSolver:
                      "while it has a demand")
         self._open = p[self.positive_status] > CLOSED if self.positive.size else None
         return self._keep_positive(z, z - dz), F
+
+    def _pins(self, p):
+        pins = []
+        for g in self.isolated_groups(p):
+            for k in g:
+                if k in self.node_col and k in self.node_row:
+                    pins.append((self.node_row[k], self.node_col[k]))
+                    break
+        return pins
 
     def newton(self, z, p, max_iter=50, tol=1e-10):
         """Newton at fixed statuses until the step vanishes; ``(z, residual, iterations)``."""
@@ -300,34 +383,39 @@ class NetworkSolver:
 
     # -- nodes with no defined head --------------------------------------------------
     def fill_isolated(self, heads, flows, p):
-        """Give heads to nodes cut off by closed links; returns their IDs."""
-        bad = [k for k, h in enumerate(heads) if not np.isfinite(h)]
-        if not bad:
+        """Heads of nodes cut off by closed links (EPANET's limit); returns their IDs.
+
+        Such a group carries no flow, so it has one head: the mean of the
+        heads across the closed links that border it (EPANET, which models a
+        closed link as a tiny conductance, tends to the same value).
+        """
+        groups = [list(g) for g in self.isolated_groups(p)]
+        done = {k for g in groups for k in g}
+        groups += [[k] for k, h in enumerate(heads) if not np.isfinite(h) and k not in done]
+        if not groups:
             return []
-        # Laplace problem over closed links: each unknown head is the mean of its neighbours
-        nbrs = {k: [] for k in bad}
+        member = {k: i for i, g in enumerate(groups) for k in g}
+        n = len(groups)
+        A, rhs = np.zeros((n, n)), np.zeros(n)
         for ln in self.links:
             a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
-            if a in nbrs:
-                nbrs[a].append(b)
-            if b in nbrs:
-                nbrs[b].append(a)
-        pos = {k: i for i, k in enumerate(bad)}
-        A = np.eye(len(bad))
-        rhs = np.zeros(len(bad))
-        for k in bad:
-            i = pos[k]
-            for j in nbrs[k]:
-                w = 1.0 / len(nbrs[k])
-                if j in pos:
-                    A[i, pos[j]] -= w
-                else:
-                    rhs[i] += w * heads[j]
-        try:
-            heads[bad] = np.linalg.solve(A, rhs)
-        except np.linalg.LinAlgError:
-            heads[bad] = np.nan
-        for k, ln in enumerate(self.links):
-            if not np.isfinite(flows[k]):
-                flows[k] = 0.0
-        return [self.node_ids[k] for k in bad]
+            for x, y in ((a, b), (b, a)):
+                if x in member and member.get(y) != member[x]:
+                    i = member[x]
+                    A[i, i] += 1.0
+                    if y in member:
+                        A[i, member[y]] -= 1.0
+                    else:
+                        rhs[i] += heads[y]
+        level = np.full(n, np.nan)
+        linked = np.diag(A) > 0
+        if linked.any():
+            sub = np.ix_(linked, linked)
+            try:
+                level[linked] = np.linalg.solve(A[sub], rhs[linked])
+            except np.linalg.LinAlgError:
+                pass
+        for i, g in enumerate(groups):
+            heads[g] = level[i]
+        flows[~np.isfinite(flows)] = 0.0
+        return sorted(self.node_ids[k] for k in member)
