@@ -200,6 +200,11 @@ def test_tank_limit_timer_and_pressure_controls_match_epanet(tmp_path):
     result, _, _ = assert_matches_epanet(os.path.join(DATA, "controls.inp"), tmp_path)
     assert result.statuses["P2"] == "closed (tank limit)"
     assert result.statuses["P3"] == "closed" and result.statuses["P6"] == "closed"
+    # a PRV fixed open by [STATUS] reduces nothing, although J7 is above its setting
+    assert result.statuses["V2"] == "open"
+    assert result.heads["J7"] - 5.0 > 50.0
+    # the pressure breaker valve takes its setting, 3 m, as head loss
+    assert result.heads["J5"] - result.heads["J6"] == pytest.approx(3.0, abs=1e-9)
 
 
 def test_nodes_cut_off_by_closed_pipes(tmp_path):

@@ -199,7 +199,7 @@ def _link_component(inp, rec, name, fluid, height_ab):
                        minor_loss=rec.minor_loss, status=status, height_ab=height_ab, fluid=fluid)
         return VALVES[rec.type](name, diameter=rec.diameter, setting=rec.setting,
                                 minor_loss=rec.minor_loss, status=status,
-                                height_ab=height_ab, fluid=fluid)
+                                fixed=rec.status != "ACTIVE", height_ab=height_ab, fluid=fluid)
     except ModelDefinitionError as exc:
         raise DataFileError(f"link {rec.id}: {str(exc).split('] ', 1)[-1]}",
                             hint=exc.hint, **where) from None
@@ -287,6 +287,9 @@ def _pressure_switch(model, solver):
                 continue
             k = index[c.link]
             new = STATUS[c.status]
+            comp = solver.links[k].component
+            if hasattr(comp, "fixed_status"):  # EPANET: OPEN / CLOSED fixes a valve's status
+                comp.fixed_status = c.status != "ACTIVE"
             if c.setting is not None and s.setting_p[k] >= 0 and p[s.setting_p[k]] != c.setting:
                 p[s.setting_p[k]] = c.setting
                 changed = True

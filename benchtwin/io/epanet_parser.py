@@ -267,9 +267,10 @@ def read_inp(path):
     _patterns(net, sections.get("PATTERNS", []))
     _curves(net, sections.get("CURVES", []))
     _nodes(net, sections)
-    _pipes(net, sections.get("PIPES", []))
-    _pumps(net, sections.get("PUMPS", []))
-    _valves(net, sections.get("VALVES", []))
+    used = {}  # link ID -> line, across pipes, pumps and valves
+    _pipes(net, sections.get("PIPES", []), used)
+    _pumps(net, sections.get("PUMPS", []), used)
+    _valves(net, sections.get("VALVES", []), used)
     _demands(net, sections.get("DEMANDS", []))
     _emitters(net, sections.get("EMITTERS", []))
     _status(net, sections.get("STATUS", []))
@@ -509,16 +510,12 @@ def _link_nodes(rd, net, ln, used):
     return lid, ln.fields[1], ln.fields[2]
 
 
-def _link_ids(net):
-    return net.__dict__.setdefault("_link_lines", {})
-
-
-def _pipes(net, lines):
+def _pipes(net, lines, used):
     rd, u = _Reader(net.path, "PIPES"), net.units
     rough = {"H-W": 1.0, "D-W": u.roughness_dw, "C-M": 1.0}[net.headloss]
     for ln in lines:
         rd.need(ln, 6, "ID node1 node2 length diameter roughness (minorloss) (status)")
-        lid, n1, n2 = _link_nodes(rd, net, ln, _link_ids(net))
+        lid, n1, n2 = _link_nodes(rd, net, ln, used)
         length = rd.number(ln, 3, "length", low=0.0, strict=True) * u.length
         diam = rd.number(ln, 4, "diameter", low=0.0, strict=True) * u.diameter
         c = rd.number(ln, 5, "roughness", low=0.0, strict=True) * rough
@@ -537,11 +534,11 @@ def _pipes(net, lines):
         net.pipes[lid] = PipeData(lid, n1, n2, length, diam, c, minor, status, ln.number)
 
 
-def _pumps(net, lines):
+def _pumps(net, lines, used):
     rd, u = _Reader(net.path, "PUMPS"), net.units
     for ln in lines:
         rd.need(ln, 3, "ID node1 node2 HEAD curve | POWER value (SPEED value) (PATTERN id)")
-        lid, n1, n2 = _link_nodes(rd, net, ln, _link_ids(net))
+        lid, n1, n2 = _link_nodes(rd, net, ln, used)
         pump = PumpData(lid, n1, n2, line=ln.number)
         args = ln.fields[3:]
         if args and _is_number(args[0]):  # EPANET 1.x: power, or h1 q1, or h0 h1 q1 h2 q2
@@ -589,11 +586,11 @@ def _is_number(text):
         return False
 
 
-def _valves(net, lines):
+def _valves(net, lines, used):
     rd, u = _Reader(net.path, "VALVES"), net.units
     for ln in lines:
         rd.need(ln, 6, "ID node1 node2 diameter type setting (minorloss)")
-        lid, n1, n2 = _link_nodes(rd, net, ln, _link_ids(net))
+        lid, n1, n2 = _link_nodes(rd, net, ln, used)
         kind = ln.fields[4].upper()
         if kind not in VALVE_TYPES:
             raise rd.error(ln, f"unknown valve type {ln.fields[4]!r}",
@@ -761,4 +758,3 @@ def _check(net):
         jid, (_, line) = next(iter(net.emitters.items()))
         raise DataFileError(f"emitters are not supported yet (junction {jid})", path=path,
                             line=line, hint="remove the [EMITTERS] entries")
-    net.__dict__.pop("_link_lines", None)

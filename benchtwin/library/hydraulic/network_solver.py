@@ -100,6 +100,7 @@ class NetworkSolver:
         out_index = {path: k for k, path in enumerate(csys.output_paths)}
         self.p0 = np.array(info.p_values, dtype=float)
         self.z0 = np.array(info.z_start, dtype=float)
+        self.z_scale = np.maximum(np.abs(np.asarray(info.z_nominal, dtype=float)), 1e-9)
         self.head_out = np.array([out_index[f"{n.path}.H"] for n in nodes.values()])
         self.flow_out = np.array([out_index[f"{ln.component.path}.m_flow"] for ln in links])
         self.rho = np.array([ln.component.fluid.rho for ln in links])
@@ -277,7 +278,6 @@ class NetworkSolver:
         wall = _clock.perf_counter()
         p = self.p0.copy() if p is None else np.array(p, dtype=float)
         z = self.z0.copy() if z is None else np.array(z, dtype=float)
-        self.z_scale = np.maximum(np.abs(np.asarray(self.csys.info.z_nominal, dtype=float)), 1e-9)
         heads, flows = self.evaluate(z, p)
         next_check, rounds, it = check_freq, 0, 0
         while it < max_iter:

@@ -1,7 +1,7 @@
 """Valves: pressure reducing / sustaining, flow control, throttle, general purpose, breaker.
 
 A control valve (PRV, PSV, FCV, PBV) with a setting starts ACTIVE, holding
-it; its status rule (EPANET's, Rossman et al. 2020, section 12.2) opens it
+it (unless its status is ``fixed`` open or closed); its status rule (EPANET's, Rossman et al. 2020, section 12.2) opens it
 fully when the network cannot reach the setting and closes it against
 reverse flow. Fully open, every valve is a minor loss ``K v^2 / 2g`` plus
 EPANET's tiny linear resistance (1e-6 ft/cfs, so that loops of lossless
@@ -24,12 +24,14 @@ class PartialValve(PartialLink):
     setting_unit = "1"
 
     def __init__(self, name, *, diameter, setting=0.0, minor_loss=0.0, status=ACTIVE,
-                 height_ab=0.0, fluid=WATER):
+                 fixed=False, height_ab=0.0, fluid=WATER):
         Q0 = 0.3048 * 3.141592653589793 * diameter ** 2 / 4.0  # 1 ft/s
         super().__init__(name, height_ab=height_ab, fluid=fluid, Q_start=Q0, status=status)
         self.diameter = self.parameter("diameter", diameter, unit="m", min=1e-9)
         self.minor_loss = self.parameter("minor_loss", minor_loss, unit="1", min=0.0)
         self.setting = self.parameter("setting", setting, unit=self.setting_unit)
+        #: a status set by the user (EPANET's OPEN / CLOSED in [STATUS]): no rule changes it
+        self.fixed_status = bool(fixed)
 
     def open_loss(self, K=None):
         """Head loss (m) of the fully open valve."""
@@ -62,6 +64,8 @@ class PRV(PartialValve):
         return self.pressure_head(self.port_b.p) - self.setting
 
     def next_status(self, s):
+        if self.fixed_status:
+            return s.status
         hset, hml = s.z_b + s.setting, self.full_open_loss(s)
         if s.status == ACTIVE:
             if s.Q < -s.qtol:
@@ -88,6 +92,8 @@ class PSV(PartialValve):
         return self.pressure_head(self.port_a.p) - self.setting
 
     def next_status(self, s):
+        if self.fixed_status:
+            return s.status
         hset, hml = s.z_a + s.setting, self.full_open_loss(s)
         if s.status == ACTIVE:
             if s.Q < -s.qtol:
@@ -114,7 +120,7 @@ class FCV(PartialValve):
         return self.Q - self.setting
 
     def next_status(self, s):
-        if s.status <= CLOSED:
+        if self.fixed_status or s.status <= CLOSED:
             return s.status
         if s.H_a - s.H_b < -s.htol or s.Q < -s.qtol:
             return XFCV
@@ -132,7 +138,7 @@ class PBV(PartialValve):
         return self.dH - self.setting
 
     def next_status(self, s):
-        if s.status <= CLOSED:
+        if self.fixed_status or s.status <= CLOSED:
             return s.status
         return OPEN if self.full_open_loss(s) > s.setting else ACTIVE
 
