@@ -328,3 +328,19 @@ def test_plain_text_keeps_precedence():
         text = to_text(e)
         parsed = sp.sympify(text.replace("^", "**"), locals={"x": X, "y": Y, **f_names})
         assert sp.simplify(parsed - to_sympy(e)) == 0, text
+
+
+def test_huge_shared_expressions_print_as_placeholders():
+    from benchtwin.io.latex import MAX_PRINTED, aligned_rows, expression_size, to_text
+    x, z = ca.SX.sym("x"), ca.SX.sym("z")
+    y = x
+    for _ in range(30):  # each level uses the one below twice: a graph of ~90 nodes
+        y = ca.sin(y) + ca.cos(y)
+    # printed tree: S(k) = 1 + 2 (1 + S(k-1)), S(0) = 1, so S(k) = 4 2^k - 3
+    assert expression_size(y) == 4 * 2 ** 30 - 3
+    rows = aligned_rows(z - y)  # z = <huge>
+    assert len(rows) == 1 and rows[0].startswith("z &= ") and "not printed" in rows[0]
+    assert str(expression_size(y)) in rows[0]
+    text = to_text(y)  # CasADi's own shared-subexpression text, linear in the graph
+    assert len(text) < 100 * ca.n_nodes(y)
+    assert expression_size(y) > MAX_PRINTED

@@ -107,8 +107,11 @@ def _unknown(name):
 
 def _load_file(path):
     if not os.path.isfile(path):
-        raise DataFileError("no such example file", path=path,
-                            hint="check the path; bundled examples are given by name")
+        stem = example_name(path)
+        hint = (f"the bundled example is given by name: {stem}" if stem in bundled_examples()
+                else "check the path; bundled examples are given by name: "
+                + ", ".join(bundled_examples()))
+        raise DataFileError("no such example file", path=path, hint=hint)
     stem = example_name(path)
     modname = f"benchtwin_user_example_{stem}"
     spec = importlib.util.spec_from_file_location(modname, path)

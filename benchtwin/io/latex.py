@@ -213,18 +213,69 @@ def _if_else_pair(a, b):
         and b.args[1] == (0, True) and b.args[0][1] == sp.Not(a.args[0][1])
 
 
-def equation_sympy(residual, symbol=None):
+#: largest side of an equation printed in full, in operations with every shared
+#: subexpression counted at each use (the size of the printed tree); bigger sides, such
+#: as a gas property polynomial substituted many times, print as a placeholder
+MAX_PRINTED = 3000
+
+
+def expression_size(expr):
+    """Operations in ``expr`` written out as a tree (shared subexpressions counted per use).
+
+    CasADi stores a graph; sympy and any printed formula are trees, which can be
+    exponentially larger. This is the printed size, computed in time linear in the graph.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> x = ca.SX.sym("x")
+    >>> y = x + 1                  # 3 operations: x, 1, +
+    >>> z = ca.sin(y) * ca.cos(y)  # y used twice: a tree of 1 + 2 * (1 + 3)
+    >>> expression_size(y), expression_size(z)
+    (3, 9)
+    """
+    expr = ca.SX(expr)
+    memo = {}
+    stack = [(expr, False)]
+    while stack:
+        e, ready = stack.pop()
+        h = e.element_hash()
+        if h in memo:
+            continue
+        if e.is_symbolic() or e.is_constant():
+            memo[h] = 1
+            continue
+        deps = [e.dep(i) for i in range(e.n_dep())]
+        if not ready:
+            stack.append((e, True))
+            stack.extend((d, False) for d in deps if d.element_hash() not in memo)
+            continue
+        memo[h] = 1 + sum(memo[d.element_hash()] for d in deps)
+    return memo[expr.element_hash()]
+
+
+def _side(expr, symbol, max_size):
+    if max_size is not None:
+        n = expression_size(expr)
+        if n > max_size:
+            return sp.Symbol(f"<omitted:{n}>")
+    return to_sympy(expr, symbol)
+
+
+def equation_sympy(residual, symbol=None, max_size=None):
     """The equation ``0 = residual`` as ``sympy.Eq(lhs, rhs)``.
 
     A residual ``lhs - rhs`` (how ``lhs == rhs`` is stored) is split back
-    into its two sides; any other residual gives ``residual = 0``.
+    into its two sides; any other residual gives ``residual = 0``. With
+    ``max_size``, a side larger than that (see :func:`expression_size`) is
+    the placeholder symbol ``<omitted:N>``.
     """
     r = ca.SX(residual)
     if r.numel() == 1 and not r.is_symbolic() and not r.is_constant() \
             and r.op() == ca.OP_SUB:
-        lhs, rhs = to_sympy(r.dep(0), symbol), to_sympy(r.dep(1), symbol)
+        lhs, rhs = _side(r.dep(0), symbol, max_size), _side(r.dep(1), symbol, max_size)
     else:
-        lhs, rhs = to_sympy(r, symbol), sp.Integer(0)
+        lhs, rhs = _side(r, symbol, max_size), sp.Integer(0)
     return sp.Eq(lhs, rhs, evaluate=False)
 
 
@@ -258,6 +309,8 @@ def to_text(expr, name=symbol_path):
     '(x - y)*(x + 2)/sqrt(y) - x^2'
     """
     expr = ca.SX(expr)
+    if expression_size(expr) > MAX_PRINTED:
+        return str(expr)  # CasADi's text names shared subexpressions (@1=...): linear size
     memo = {}  # element hash -> (text, precedence)
     stack = [(expr, False)]
     while stack:
@@ -337,6 +390,8 @@ def latex_name(path):
     """
     if path == "time":
         return "t"
+    if path.startswith("<omitted:"):
+        return r"\langle\text{" + path[9:-1] + r" operations, not printed}\rangle"
     accent, inner, is_input = None, path, False
     if path.startswith("u:"):
         inner, is_input = path[2:], True
@@ -396,7 +451,7 @@ def to_latex(expr):
 
 def equation_sides(residual):
     """LaTeX of the two sides ``(lhs, rhs)`` of the residual ``0 = lhs - rhs``."""
-    e = equation_sympy(residual)
+    e = equation_sympy(residual, max_size=MAX_PRINTED)
     return to_latex(e.lhs), to_latex(e.rhs)
 
 
@@ -404,28 +459,34 @@ def equation_sides(residual):
 LINE_WIDTH = 80
 
 
+#: widest single term printed (visible characters): TeX stops at a line of about
+#: 5.7 m (16384 pt), so an unbreakable product longer than this prints as a placeholder
+MAX_TERM = 1200
+
+
 def aligned_rows(residual, width=LINE_WIDTH):
     """The equation as rows for ``align``: ``lhs &= t1 + t2``, then ``&\\quad + t3``...
 
     A side that is a long sum is broken between its terms (a ``0`` right
     side is moved left, ``0 = a + b + ...``), so a node balance of many
-    branches stays on the page. A single long term is not broken.
+    branches stays on the page. A single long term is not broken; one
+    wider than :data:`MAX_TERM` prints as a placeholder.
     """
-    e = equation_sympy(residual)
+    e = equation_sympy(residual, max_size=MAX_PRINTED)
     lhs, rhs = e.lhs, e.rhs
     if rhs == 0 and isinstance(lhs, sp.Add) and _visible(to_latex(lhs)) > width:
         lhs, rhs = sp.Integer(0), lhs
-    left = to_latex(lhs)
+    left = _capped(to_latex(lhs), lhs)
     if not isinstance(rhs, sp.Add) or _visible(left) + _visible(to_latex(rhs)) <= width:
-        return [f"{left} &= {to_latex(rhs)}"]
+        return [f"{left} &= {_capped(to_latex(rhs), rhs)}"]
     rows, line = [], ""
     for k, term in enumerate(rhs.as_ordered_terms()):
         if k == 0:
-            piece = to_latex(term)
+            piece = _capped(to_latex(term), term)
         elif term.could_extract_minus_sign():
-            piece = "- " + to_latex(-term)
+            piece = "- " + _capped(to_latex(-term), term)
         else:
-            piece = "+ " + to_latex(term)
+            piece = "+ " + _capped(to_latex(term), term)
         if line and _visible(line) + _visible(piece) > width - (_visible(left) if not rows else 0):
             rows.append(line)
             line = piece
@@ -433,6 +494,13 @@ def aligned_rows(residual, width=LINE_WIDTH):
             line = f"{line} {piece}" if line else piece
     rows.append(line)
     return [f"{left} &= {rows[0]}"] + [rf"&\quad {r}" for r in rows[1:]]
+
+
+def _capped(tex, expr):
+    """``tex``, or a placeholder naming the size of ``expr`` if too wide to typeset."""
+    if _visible(tex) <= MAX_TERM:
+        return tex
+    return latex_name(f"<omitted:{sp.count_ops(expr) + 1}>")
 
 
 def _visible(tex):
@@ -485,10 +553,15 @@ def _reduced(sdae):
     """(lhs LaTeX, rhs LaTeX) of the integrated system: x' = f, 0 = g."""
     rows = []
     for path, f in zip(sdae.x_paths, sdae.ode):
-        rows.append((latex_name(f"der({path})"), to_latex(to_sympy(f))))
+        rows.append((latex_name(f"der({path})"), _capped_side(f)))
     for g in sdae.alg:
-        rows.append(("0", to_latex(to_sympy(g))))
+        rows.append(("0", _capped_side(g)))
     return rows
+
+
+def _capped_side(expr):
+    e = _side(expr, None, MAX_PRINTED)
+    return _capped(to_latex(e), e)
 
 
 def _symbols_table(flat, sdae):
