@@ -274,12 +274,13 @@ class Workflow:
 
 
 def holdout_mask(t, fraction, chunks=12):
-    """Calibration samples: all but every fourth of ``chunks`` equal stretches of time.
+    """Calibration samples: all but ``round(fraction * chunks)`` stretches of time.
 
-    With ``fraction`` 0.25 and 12 chunks, stretches 2, 6 and 10 (counting
-    from 0) are held out, one in each third of the record, so the held-out
-    samples cover every operating region. Other fractions hold out the
-    nearest whole number of chunks, spread evenly.
+    The record is cut into ``chunks`` equal stretches; the held-out ones are
+    spread evenly, away from the ends (the default 0.2 of 12 holds out
+    stretches 4 and 7: on the cooling benchmark 600-750 s after the first
+    load step and 1050-1200 s at the end of the second load), so the
+    held-out samples see transients and steady running the fit never saw.
     """
     t = np.asarray(t, dtype=float)
     mask = np.ones(len(t), dtype=bool)
