@@ -51,7 +51,7 @@ def main():
             ("study process pool, 2 workers", study("process", 2))]
     try:
         from dask.distributed import Client, LocalCluster
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None)
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0", scheduler_port=0)
         client = Client(cluster)
         rows.append(("study dask LocalCluster, 2 workers", study(client.get_executor())))
     except ImportError:

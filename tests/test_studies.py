@@ -55,7 +55,7 @@ def test_dask_local_cluster_gives_the_same_results():
     cases = grid(**{"wall.G": [1.0, 2.0, 4.0]})
     inline = rc_study(cases).run(executor="inline", progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address=":0", scheduler_port=0) as cluster, \
             distributed.Client(cluster) as client:
         on_dask = rc_study(cases).run(executor=client.get_executor(), progress=False)
     pd.testing.assert_series_equal(inline["T_end"], on_dask["T_end"], check_exact=True)
@@ -134,7 +134,7 @@ def test_cooling_loop_monte_carlo_same_everywhere():
     inline = study().run(executor="inline", progress=False)
     pooled = study().run(executor="process", workers=2, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address=":0", scheduler_port=0) as cluster, \
             distributed.Client(cluster) as client:
         on_dask = study().run(executor=client.get_executor(), progress=False)
     assert (inline["status"] == "ok").all() and len(inline) == 200
