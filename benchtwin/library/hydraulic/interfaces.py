@@ -20,7 +20,10 @@ large resistance. Codes (EPANET's states): ``CLOSED = 0``, ``OPEN = 1``,
 that cannot deliver the head asked of it), ``TEMPCLOSED = -2`` (closed to
 keep a full tank from filling or an empty one from draining), ``XFCV = 3``
 (a flow control valve passed by less than its setting, fully open). Every
-code ``<= 0`` is closed. Each switching part decides its next status with
+code ``<= 0`` is closed. ``BRIDGE = -3`` is a solver's device, not a status:
+a closed link bordering nodes that closed links cut off from every fixed
+head becomes ``H_a - H_b = R Q`` with EPANET's closed-link resistance, which
+gives those nodes EPANET's heads (and a flow below 1e-8 m3/s, reported 0). Each switching part decides its next status with
 ``next_status(state)`` from a solved :class:`LinkState` (EPANET's rules,
 Rossman et al. 2020, section 12.2).
 """
@@ -31,7 +34,10 @@ import casadi as ca
 
 from ...components import HYDRAULIC, Component
 
-CLOSED, OPEN, ACTIVE, XHEAD, TEMPCLOSED, XFCV = 0, 1, 2, -1, -2, 3
+CLOSED, OPEN, ACTIVE, XHEAD, TEMPCLOSED, XFCV, BRIDGE = 0, 1, 2, -1, -2, 3, -3
+
+#: m per m3/s: resistance of a BRIDGE link, EPANET's 1e8 ft/cfs for a closed link
+R_BRIDGE = 1e8 * 0.3048 / 0.3048 ** 3
 STATUS_NAMES = {CLOSED: "closed", OPEN: "open", ACTIVE: "active", XHEAD: "closed (no head)",
                 TEMPCLOSED: "closed (tank limit)", XFCV: "open (below setting)"}
 
@@ -164,6 +170,11 @@ class PartialLink(Component):
 
     def switched(self, open_law, active_law=None):
         """Residual of the law for the current ``status``: closed is ``Q = 0``."""
-        law = open_law if active_law is None else ca.if_else(self.status == ACTIVE,
-                                                             active_law, open_law)
-        return ca.if_else(self.status <= CLOSED, self.Q, law)
+        return switch_law(self.status, self.Q, self.dH, open_law, active_law)
+
+
+def switch_law(status, Q, dH, open_law, active_law=None):
+    """The residual a link's ``status`` selects: closed ``Q``, active or open law."""
+    law = open_law if active_law is None else ca.if_else(status == ACTIVE, active_law, open_law)
+    closed = ca.if_else(status == BRIDGE, dH - R_BRIDGE * Q, Q)
+    return ca.if_else(status <= CLOSED, closed, law)

@@ -23,9 +23,9 @@ consistent (a valve that, once closed, stays closed): the same steps from
 the same first guess (flows at 1 ft/s) reach the same one.
 
 A group of nodes cut off from every fixed head by closed links has no
-defined head. Its heads are taken as EPANET's limit: the mean of its
-neighbours' heads across the closed links (the solution of a Laplace
-problem on the closed links), and reported in ``isolated``.
+defined head: for it alone, the closed links around it take EPANET's
+closed-link law (a resistance of 1e8 ft/cfs, see ``interfaces.BRIDGE``),
+which gives it EPANET's heads; such nodes are listed in ``isolated``.
 
 References
 ----------
@@ -44,7 +44,7 @@ from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import splu
 
 from ...errors import InitializationError
-from .interfaces import ACTIVE, CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
+from .interfaces import ACTIVE, BRIDGE, CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
 from .nodes import Reservoir, Tank
 from .pumps import Pump
 from .valves import FCV, PBV, PRV, PSV
@@ -122,31 +122,9 @@ class NetworkSolver:
         self._node_equations()
 
     def _node_equations(self):
-        """Where each node sits in the system: its pressure column and its balance row.
-
-        Used only for nodes cut off by closed links, whose heads the
-        equations leave undetermined.
-        """
-        c = self.csys
-        zs, ps = ca.SX.sym("z", c.nz), ca.SX.sym("p", c.np)
-        H = ca.Function("out", [zs, ps], [c.out(ca.DM.zeros(0, 1), zs, ps,
-                                                ca.DM(np.asarray(c.info.u_start).reshape(-1, 1)),
-                                                0.0)])(zs, ps)[self.head_out.tolist()]
-        rows, cols = ca.jacobian_sparsity(H, zs).get_triplet() if c.nz else ([], [])
-        per_node = {}
-        for r, col in zip(rows, cols):
-            per_node.setdefault(r, []).append(col)
-        self.node_col = {k: v[0] for k, v in per_node.items() if len(v) == 1}
-        label_pos = {f"{n.path}.port": k for k, n in enumerate(self.nodes.values())}
-        self.node_row = {}
-        for i, eq in enumerate(c.info.alg_origins):
-            text = eq.text
-            if text.startswith("connect(") and "(flows sum to zero)" in text:
-                for port in text[len("connect("):text.index(")")].split(", "):
-                    if port in label_pos:
-                        self.node_row[label_pos[port]] = i
+        """Which nodes fix a head, for finding the ones closed links cut off."""
         self.fixed = np.array([isinstance(n, (Tank, Reservoir)) for n in self.nodes.values()])
-        self._groups_key, self._groups = None, []
+        self._groups_key, self._groups, self._bridges = None, [], np.zeros(0, dtype=int)
 
     def isolated_groups(self, p):
         """Groups of nodes that no open link joins to a fixed head, at statuses ``p``."""
@@ -179,8 +157,27 @@ class NetworkSolver:
         for i in range(len(parent)):
             groups.setdefault(find(i), []).append(i)
         self._groups = [g for g in groups.values() if not fixed[g].any()]
+        cut = {k for g in self._groups for k in g}
+        self._bridges = np.array([k for k, ln in enumerate(self.links) if self.status_p[k] >= 0
+                                  and p[self.status_p[k]] <= CLOSED
+                                  and (self.node_pos[ln.node_a] in cut
+                                       or self.node_pos[ln.node_b] in cut)], dtype=int)
         self._groups_key = key
         return self._groups
+
+    def effective(self, p):
+        """Statuses the equations see: closed links around cut-off nodes become BRIDGE.
+
+        Closed links leave such nodes without a head; EPANET's tiny closed-link
+        conductance gives them one, and the same law on just those links gives
+        the same heads (see ``interfaces.BRIDGE``).
+        """
+        self.isolated_groups(p)
+        if not self._bridges.size:
+            return p
+        q = p.copy()
+        q[self.status_p[self._bridges]] = BRIDGE
+        return q
 
     def _functions(self):
         c = self.csys
@@ -196,20 +193,9 @@ class NetworkSolver:
     # -- Newton -------------------------------------------------------------------
     def newton_step(self, z, p):
         """One Newton step ``z - J^-1 F`` (a flow that must stay positive is halved instead)."""
-        F, J = self.FJ(z, ca.DM(p))
+        F, J = self.FJ(z, ca.DM(self.effective(p)))
         F = np.array(F).ravel()
         J = csc_matrix(J.sparse())
-        pins = self._pins(p)
-        if pins:
-            # a group cut off by closed links has no head level: its balances
-            # sum to its demand alone, so one of them is replaced by "keep
-            # this pressure" (the level is set afterwards, see fill_isolated)
-            J = J.tolil()
-            for row, col in pins:
-                J.rows[row], J.data[row] = [col], [1.0]
-            J = J.tocsc()
-            F = F.copy()
-            F[[r for r, _ in pins]] = 0.0
         try:
             # sparse LU with a fill-reducing column order (SuperLU): the KKT
             # matrix of heads and flows has a zero block, so it needs pivoting
@@ -224,15 +210,6 @@ class NetworkSolver:
         self._open = p[self.positive_status] > CLOSED if self.positive.size else None
         return self._keep_positive(z, z - dz), F
 
-    def _pins(self, p):
-        pins = []
-        for g in self.isolated_groups(p):
-            for k in g:
-                if k in self.node_col and k in self.node_row:
-                    pins.append((self.node_row[k], self.node_col[k]))
-                    break
-        return pins
-
     def newton(self, z, p, max_iter=50, tol=1e-10):
         """Newton at fixed statuses until the step vanishes; ``(z, residual, iterations)``."""
         for it in range(1, max_iter + 1):
@@ -241,7 +218,7 @@ class NetworkSolver:
             z = z_new
             if step < 1e-13 or (F.size and np.max(np.abs(F)) < tol and step < 1e-9):
                 break
-        return z, self._norm(z, ca.DM(p)), it
+        return z, self._norm(z, ca.DM(self.effective(p))), it
 
     def _keep_positive(self, z, z_new):
         """A flow that must stay positive is halved instead of crossing zero (EPANET)."""
@@ -322,8 +299,10 @@ class NetworkSolver:
 
     def evaluate(self, z, p):
         """Node heads (m) and link flows (m3/s) at ``z``."""
-        y = np.array(self.out(z, ca.DM(p))).ravel()
-        return y[self.head_out], y[self.flow_out] / self.rho
+        y = np.array(self.out(z, ca.DM(self.effective(p)))).ravel()
+        flows = y[self.flow_out] / self.rho
+        flows[self._bridges] = 0.0  # closed: the bridge's flow (< 1e-8 m3/s) is no flow
+        return y[self.head_out], flows
 
     def link_state(self, k, heads, flows, p):
         ln = self.links[k]
@@ -383,39 +362,26 @@ class NetworkSolver:
 
     # -- nodes with no defined head --------------------------------------------------
     def fill_isolated(self, heads, flows, p):
-        """Heads of nodes cut off by closed links (EPANET's limit); returns their IDs.
-
-        Such a group carries no flow, so it has one head: the mean of the
-        heads across the closed links that border it (EPANET, which models a
-        closed link as a tiny conductance, tends to the same value).
-        """
-        groups = [list(g) for g in self.isolated_groups(p)]
-        done = {k for g in groups for k in g}
-        groups += [[k] for k, h in enumerate(heads) if not np.isfinite(h) and k not in done]
-        if not groups:
-            return []
-        member = {k: i for i, g in enumerate(groups) for k in g}
-        n = len(groups)
-        A, rhs = np.zeros((n, n)), np.zeros(n)
-        for ln in self.links:
-            a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
-            for x, y in ((a, b), (b, a)):
-                if x in member and member.get(y) != member[x]:
-                    i = member[x]
-                    A[i, i] += 1.0
-                    if y in member:
-                        A[i, member[y]] -= 1.0
-                    else:
-                        rhs[i] += heads[y]
-        level = np.full(n, np.nan)
-        linked = np.diag(A) > 0
-        if linked.any():
-            sub = np.ix_(linked, linked)
+        """IDs of nodes cut off by closed links; heads left undefined get their neighbours' mean."""
+        cut = sorted(self.node_ids[k] for g in self.isolated_groups(p) for k in g)
+        bad = [k for k, h in enumerate(heads) if not np.isfinite(h)]
+        if bad:
+            # Laplace problem: each undefined head is the mean of its neighbours'
+            pos = {k: i for i, k in enumerate(bad)}
+            A, rhs = np.zeros((len(bad), len(bad))), np.zeros(len(bad))
+            for ln in self.links:
+                a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
+                for x, y in ((a, b), (b, a)):
+                    if x in pos:
+                        A[pos[x], pos[x]] += 1.0
+                        if y in pos:
+                            A[pos[x], pos[y]] -= 1.0
+                        else:
+                            rhs[pos[x]] += heads[y]
             try:
-                level[linked] = np.linalg.solve(A[sub], rhs[linked])
+                heads[bad] = np.linalg.solve(A, rhs)
             except np.linalg.LinAlgError:
                 pass
-        for i, g in enumerate(groups):
-            heads[g] = level[i]
+            cut = sorted(set(cut) | {self.node_ids[k] for k in bad})
         flows[~np.isfinite(flows)] = 0.0
-        return sorted(self.node_ids[k] for k in member)
+        return cut

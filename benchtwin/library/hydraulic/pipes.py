@@ -2,11 +2,9 @@
 
 import math
 
-import casadi as ca
-
 from ...errors import ModelDefinitionError
 from . import losses
-from .interfaces import CLOSED, OPEN, WATER, PartialLink, law_template
+from .interfaces import CLOSED, OPEN, WATER, PartialLink, law_template, switch_law
 
 LOSS_MODELS = ("hazen-williams", "darcy-weisbach", "chezy-manning")
 
@@ -55,7 +53,7 @@ class Pipe(PartialLink):
         else:
             hf = losses.chezy_manning(Q, L, d, e)
         # momentum balance: friction and fittings take the head difference; closed: no flow
-        return ca.if_else(status <= CLOSED, Q, dH - hf - losses.minor_loss(Q, d, K, f.g))
+        return switch_law(status, Q, dH, dH - hf - losses.minor_loss(Q, d, K, f.g))
 
     def equations(self):
         args = (self.port_a.p, self.port_b.p, self.m_flow, self.height_ab, self.length,
