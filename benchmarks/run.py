@@ -1,0 +1,285 @@
+"""benchtwin performance suite: the scaling ladder and the engine, against hand-written
+CasADi and scipy. One command::
+
+    python benchmarks/run.py [--quick] [--json FILE] [--plot FILE] [--repeats K]
+
+Per size it measures, separately: model construction (Python objects, with
+the balance checks done on assignment), flattening, the structural passes,
+CasADi function and integrator creation, the first simulation, and a
+repeated simulation with new parameters (no rebuild); then the same system
+written by hand in CasADi (:mod:`handwritten`, same equations, tolerances
+and output grid) and with scipy ``solve_ivp`` BDF and a Python right-hand
+side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
+runs, all measured in this one run, so the ratios compare like with like on
+a noisy machine. The final-state difference to the hand-written model is
+printed beside each ratio. ``--quick`` runs the small sizes only (under a
+minute); the full run adds 1,000 to 10,000 components, the peak resident
+memory of the largest case (in a fresh subprocess) and C code generation.
+"""
+
+import argparse
+import json
+import math
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+import handwritten  # noqa: E402
+import ladder  # noqa: E402
+import scipy_rhs  # noqa: E402
+from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # noqa: E402
+
+RTOL, ATOL = 1e-6, 1e-6
+T_END, N_OUT = 600.0, 61          # s of warm-up, output points (ladder)
+ENGINE_T, ENGINE_G = 1.0, 0.6    # s simulated, feed factor (engine)
+QUICK_COMPONENTS = [47, 99, 299]
+FULL_COMPONENTS = [47, 99, 299, 999, 2999, 9999]
+SCIPY_MAX = 2999                   # components; above, scipy takes minutes (see RESULTS.md)
+
+
+def clock(f):
+    t = time.perf_counter()
+    out = f()
+    return time.perf_counter() - t, out
+
+
+def median_time(f, k):
+    return statistics.median(clock(f)[0] for _ in range(k))
+
+
+def build_stages(make):
+    """Time each stage from Python objects to a ready integrator; returns (times, csys)."""
+    t = {}
+    t["construct"], system = clock(make)
+    t["flatten"], flat = clock(lambda: flatten(system))
+    t["structure"], sdae = clock(lambda: structure(flat))
+    t["functions"], csys = clock(lambda: CompiledSystem(sdae))
+    return t, csys
+
+
+def ladder_case(components, repeats, with_scipy):
+    n = ladder.branches_for(components)
+    grid = np.linspace(0.0, T_END, N_OUT)
+    t, csys = build_stages(lambda: ladder.cooling_ladder(n))
+    t["integrator"], _ = clock(lambda: csys.integrator((grid - grid[0]) / T_END, RTOL, ATOL))
+    t["build"] = sum(t.values())
+    sim = Simulator(csys)
+    run = lambda params=None: sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS,  # noqa
+                                           params=params, rtol=RTOL, atol=ATOL)
+    t["first_simulate"], res = clock(run)
+    t["simulate"] = median_time(run, repeats)
+    new = {"rad0.UA": 1500.0, "pump.H0": 13.0}
+    t["resimulate_new_params"] = median_time(lambda: run(new), repeats)
+    # hand-written CasADi: build (expressions and integrator), then simulate
+    hw_build, hw = clock(lambda: handwritten.LadderDAE(n))
+    hw_build += clock(lambda: hw.integrator(grid, RTOL, ATOL))[0]
+    t["handwritten_build"] = hw_build
+    t["handwritten_simulate"] = median_time(lambda: hw.simulate(grid, ladder.LADDER_INPUTS,
+                                                                RTOL, ATOL), repeats)
+    ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
+    t["diff_handwritten_K"] = max(abs(res.final(k) - v) for k, v in ref.items())
+    if with_scipy:
+        k = 1 if components > 300 else max(1, repeats // 2)
+        t["scipy_simulate"] = median_time(
+            lambda: scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL), k)
+        y = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL)
+        fin = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).final(y)
+        t["diff_scipy_K"] = max(abs(fin[k] - v) for k, v in ref.items())
+    t.update(components=ladder.ladder_components(n), branches=n, states=csys.nx,
+             algebraics=csys.nz)
+    return t
+
+
+def engine_case(n_cyl, repeats, compile_c=False):
+    E = ladder.ENGINE
+    deg = math.radians(1.0) / E["w_start"]           # s per crank degree at the start speed
+    grid = np.arange(0.0, ENGINE_T + deg / 2, deg)   # crank-angle resolved: every degree
+    t, csys = build_stages(lambda: ladder.engine(n_cyl))
+    t["integrator"], _ = clock(lambda: csys.integrator((grid - grid[0]) / ENGINE_T, RTOL, ATOL))
+    t["build"] = sum(t.values())
+    sim = Simulator(csys)
+    run = lambda params=None: sim.simulate(ENGINE_T, t=grid, inputs={"g": ENGINE_G},  # noqa
+                                           params=params, rtol=RTOL, atol=ATOL)
+    t["first_simulate"], res = clock(run)
+    t["simulate"] = median_time(run, repeats)
+    t["resimulate_new_params"] = median_time(lambda: run({"brake.b": 0.1 * n_cyl}), repeats)
+    hw_build, hw = clock(lambda: handwritten.EngineODE(n_cyl))
+    hw_build += clock(lambda: hw.integrator(grid, RTOL, ATOL))[0]
+    t["handwritten_build"] = hw_build
+    t["handwritten_simulate"] = median_time(lambda: hw.simulate(grid, ENGINE_G, RTOL, ATOL),
+                                            repeats)
+    xf = hw.simulate(grid, ENGINE_G, RTOL, ATOL)
+    t["diff_handwritten_rad_s"] = abs(res.final("crankshaft.w") - xf[0, -1])
+    sp = scipy_rhs.EngineRHS(n_cyl, ENGINE_G)
+    t["scipy_simulate"] = median_time(lambda: sp.simulate(grid, RTOL, ATOL), 1)
+    t["diff_scipy_rad_s"] = abs(sp.simulate(grid, RTOL, ATOL)[0, -1] - xf[0, -1])
+    t["real_time_factor"] = ENGINE_T / t["simulate"]
+    if compile_c and hasattr(csys, "compile_c"):  # the option of core_speedups.patch
+        t["compile_c_s"] = csys.compile_c()
+        sim = Simulator(csys)
+        run()
+        t["simulate_compiled_c"] = median_time(run, repeats)
+        t["real_time_factor_compiled_c"] = ENGINE_T / t["simulate_compiled_c"]
+        t["diff_compiled_c_rad_s"] = abs(run().final("crankshaft.w") - res.final("crankshaft.w"))
+    t.update(components=ladder.engine_components(n_cyl), cylinders=n_cyl, states=csys.nx,
+             algebraics=csys.nz)
+    return t
+
+
+def memory_case(components):
+    """Build and simulate one ladder in a fresh process; its peak resident memory (MB)."""
+    code = ("import sys, json, resource; sys.path.insert(0, %r); import run; "
+            "t = run.ladder_case(%d, 1, False); "
+            "t['peak_rss_MB'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
+            "print(json.dumps(t))") % (HERE, components)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def exponent(rows):
+    """Least-squares slope of log(build) against log(components), sizes of 99 and up."""
+    pts = [(r["components"], r["build"]) for r in rows if r["components"] >= 99]
+    if len(pts) < 2:
+        return float("nan")
+    x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def fmt(v, spec=".3f"):
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def print_tables(lrows, erows, slope):
+    print("\ncooling ladder (median simulate of repeats; seconds)")
+    head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
+            "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
+            "dT hw [K]")
+    print(" ".join(f"{h:>9}" for h in head))
+    for r in lrows:
+        sc = r.get("scipy_simulate")
+        print(" ".join(f"{c:>9}" for c in (
+            r["components"], r["states"], r["algebraics"], fmt(r["construct"]),
+            fmt(r["flatten"]), fmt(r["structure"]), fmt(r["functions"]), fmt(r["integrator"]),
+            fmt(r["build"]), fmt(r["first_simulate"]), fmt(r["simulate"]),
+            fmt(r["resimulate_new_params"]), fmt(r["handwritten_simulate"]), fmt(sc),
+            fmt(r["simulate"] / r["handwritten_simulate"], ".2f"),
+            fmt(sc / r["simulate"] if sc else None, ".2f"), fmt(r["diff_handwritten_K"], ".1e"))))
+    print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
+    print("\nengine, crank-angle resolved (1 deg output), 1 s simulated (seconds)")
+    head = ("cyl", "x", "build", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw",
+            "scipy/bt", "x realtime", "C: sim", "C: x rt", "dw hw")
+    print(" ".join(f"{h:>10}" for h in head))
+    for r in erows:
+        print(" ".join(f"{c:>10}" for c in (
+            r["cylinders"], r["states"], fmt(r["build"]), fmt(r["first_simulate"]),
+            fmt(r["simulate"], ".4f"), fmt(r["resimulate_new_params"], ".4f"),
+            fmt(r["handwritten_simulate"], ".4f"), fmt(r["scipy_simulate"], ".4f"),
+            fmt(r["simulate"] / r["handwritten_simulate"], ".2f"),
+            fmt(r["scipy_simulate"] / r["simulate"], ".2f"), fmt(r["real_time_factor"], ".1f"),
+            fmt(r.get("simulate_compiled_c"), ".4f"),
+            fmt(r.get("real_time_factor_compiled_c"), ".1f"),
+            fmt(r["diff_handwritten_rad_s"], ".1e"))))
+    print("\nratio rows (benchtwin / hand-written CasADi simulate; scipy / benchtwin):")
+    for r in lrows:
+        sc = r.get("scipy_simulate")
+        print(f"  ladder {r['components']:>6} components: bt/hw "
+              f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
+              f"{fmt(sc / r['simulate'] if sc else None, '.1f')}, "
+              f"final-state difference {r['diff_handwritten_K']:.1e} K")
+    for r in erows:
+        print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
+              f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
+              f"{r['scipy_simulate'] / r['simulate']:.1f}, "
+              f"{r['real_time_factor']:.1f}x real time"
+              + (f" ({r['real_time_factor_compiled_c']:.1f}x with compile_c)"
+                 if "real_time_factor_compiled_c" in r else ""))
+
+
+def plot(lrows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    c = np.array([r["components"] for r in lrows], dtype=float)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for key, label in (("build", "build (objects to integrator)"),
+                       ("construct", "construction"), ("flatten", "flatten"),
+                       ("structure", "structural passes"),
+                       ("integrator", "integrator creation")):
+        a1.loglog(c, [r[key] for r in lrows], "o-", label=label)
+    a1.loglog(c, lrows[-1]["build"] * c / c[-1], "k:", label="linear")
+    a1.set_xlabel("components")
+    a1.set_ylabel("time [s]")
+    a1.set_title("build")
+    a1.legend(fontsize=7)
+    for key, label in (("simulate", "benchtwin"), ("handwritten_simulate", "hand-written CasADi"),
+                       ("scipy_simulate", "scipy BDF, Python RHS")):
+        pts = [(r["components"], r[key]) for r in lrows if r.get(key)]
+        a2.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+    a2.set_xlabel("components")
+    a2.set_ylabel("time [s]")
+    a2.set_title(f"simulate {T_END:.0f} s (median)")
+    a2.legend(fontsize=7)
+    for a in (a1, a2):
+        a.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes only (under a minute)")
+    ap.add_argument("--json", help="write the figures to this JSON file")
+    ap.add_argument("--plot", help="write the scaling plot to this PNG")
+    ap.add_argument("--repeats", type=int, default=None)
+    args = ap.parse_args(argv)
+    repeats = args.repeats or (3 if args.quick else 5)
+    sizes = QUICK_COMPONENTS if args.quick else FULL_COMPONENTS
+    cylinders = [1, 4] if args.quick else [1, 4, 8, 16]
+    wall = time.perf_counter()
+    lrows = []
+    for comp in sizes:
+        if comp >= 9999:
+            r = memory_case(comp)  # a fresh process: its peak memory is this case alone
+        else:
+            r = ladder_case(comp, repeats if comp < 999 else 3, comp <= SCIPY_MAX)
+        lrows.append(r)
+        print(f"ladder {r['components']}: build {r['build']:.3f} s, simulate "
+              f"{r['simulate']:.3f} s (hand-written {r['handwritten_simulate']:.3f} s)"
+              + (f", peak RSS {r['peak_rss_MB']:.0f} MB" if "peak_rss_MB" in r else ""),
+              flush=True)
+    erows = [engine_case(k, repeats, compile_c=(k == 4 and not args.quick)) for k in cylinders]
+    slope = exponent(lrows)
+    print_tables(lrows, erows, slope)
+    print(f"\nsuite wall time {time.perf_counter() - wall:.1f} s; "
+          f"peak RSS of this process {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    if args.plot or not args.quick:
+        plot(lrows, args.plot or os.path.join(HERE, "scaling.png"))
+    if args.json:
+        cases = []
+        for r in lrows:
+            cases.append({"system": "cooling_ladder", "n": r["components"], "build_s": r["build"],
+                          "simulate_s": r["simulate"],
+                          "handwritten_simulate_s": r["handwritten_simulate"],
+                          "scipy_simulate_s": r.get("scipy_simulate"), "details": r})
+        for r in erows:
+            cases.append({"system": "engine", "n": r["cylinders"], "build_s": r["build"],
+                          "simulate_s": r["simulate"],
+                          "handwritten_simulate_s": r["handwritten_simulate"],
+                          "scipy_simulate_s": r["scipy_simulate"], "details": r})
+        with open(args.json, "w") as fh:
+            json.dump({"cases": cases, "build_exponent": slope}, fh, indent=1)
+    return lrows, erows, slope
+
+
+if __name__ == "__main__":
+    main()
