@@ -19,20 +19,36 @@ __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "Fla
            "StructuredDAE", "build", "simulate", "steady_state"]
 
 
-def build(system):
-    """Flatten, analyse and compile ``system``; cached on the system object."""
+def build(system, compile_c=False):
+    """Flatten, analyse and compile ``system``; cached on the system object.
+
+    ``compile_c=True`` also generates and compiles C code for the DAE through
+    CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
+    more to build, faster steps for long runs.
+    """
     cached = system.__dict__.get("_compiled")
     if cached is None:
         for child in system.children.values():
             child.check_balance()
         cached = CompiledSystem(structure(flatten(system)))
         system.__dict__["_compiled"] = cached
+    if compile_c and getattr(cached, "compiled_library", None) is None:
+        cached.compile_c()
     return cached
 
 
-def simulate(system, t_end, **kw):
-    """Simulate ``system`` (a Component or a CompiledSystem); see :meth:`Simulator.simulate`."""
-    csys = system if isinstance(system, CompiledSystem) else build(system)
+def simulate(system, t_end, compile_c=False, **kw):
+    """Simulate ``system`` (a Component or a CompiledSystem); see :meth:`Simulator.simulate`.
+
+    ``compile_c=True`` integrates with C code generated and compiled through
+    CasADi (see :func:`build`).
+    """
+    if isinstance(system, CompiledSystem):
+        csys = system
+        if compile_c and getattr(csys, "compiled_library", None) is None:
+            csys.compile_c()
+    else:
+        csys = build(system, compile_c=compile_c)
     return Simulator(csys).simulate(t_end, **kw)
 
 

@@ -90,6 +90,7 @@ class CompiledSystem:
     dae : Function (x, z, p, u, t) -> (ode, alg)
     out : Function (x, z, p, u, t) -> y, every variable of ``outputs``
     events : Function (x, z, p, u, t) -> conditions
+    z_init : Function (x, z, p, u, t) -> z_guess, start guesses refined (see StructuredDAE.z_init)
     """
 
     def __init__(self, sdae):
@@ -107,6 +108,8 @@ class CompiledSystem:
         self.dae = ca.Function("dae", ins, [_vec(s.ode), _vec(s.alg)], names, ["ode", "alg"])
         self.output_paths = list(s.outputs)
         self.out = ca.Function("out", ins, [_vec(list(s.outputs.values()))], names, ["y"])
+        z_init = s.z_init if len(s.z_init) == len(s.z) else s.z
+        self.z_init = ca.Function("z_init", ins, [_vec(z_init)], names, ["z_guess"])
         self.events = ca.Function("events", ins, [_vec([e.condition for e in s.events])],
                                   names, ["g"])
         self.event_updates = []
@@ -130,8 +133,62 @@ class CompiledSystem:
             "span_dae", [tau, self.x, self.z, ca.vertcat(self.p, u0, u1, t0, dt), ca.SX(0, 1)],
             [dt * ode, alg, ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
 
+    def compile_c(self, directory=None, flags=("-O1",), compiler=None):
+        """Generate C code for the DAE and its Jacobian, compile it, and integrate with it.
+
+        CasADi writes ``span_dae`` (what IDAS/CVODES call at every step) and its
+        Jacobian as C; the system C compiler (``$CC``, else gcc or cc) builds a
+        shared library that ``casadi.external`` loads in place of the SX
+        virtual machine. Integrators are rebuilt on next use. Returns the
+        compile time in s.
+
+        Parameters
+        ----------
+        directory : str, optional
+            Where the ``.c`` and ``.so`` go (default: a new temporary folder).
+        flags : sequence of str
+            Compiler flags; ``-O1`` compiles large models in seconds, ``-O2``/``-O3``
+            take longer for a few percent more speed.
+        compiler : str, optional
+
+        Raises
+        ------
+        SimulationError
+            When no C compiler is found or compilation fails (the message
+            carries the compiler's output).
+        """
+        import os
+        import shutil
+        import subprocess
+        import tempfile
+        import time as _t
+
+        from ..errors import SimulationError
+        cc = compiler or os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")
+        if not cc:
+            raise SimulationError("compile_c: no C compiler found",
+                                  hint="install gcc or set $CC, or simulate without compile_c")
+        directory = directory or tempfile.mkdtemp(prefix="benchtwin_")
+        tic = _t.perf_counter()
+        f = self.span_dae
+        name = f"bt_{abs(hash((id(self), tic))) % 10 ** 12}"
+        cg = ca.CodeGenerator(f"{name}.c")
+        cg.add(f)
+        cg.add(f.jacobian())  # IDAS/CVODES ask the external for jac_span_dae
+        cg.generate(directory + os.sep)
+        src, lib = os.path.join(directory, f"{name}.c"), os.path.join(directory, f"{name}.so")
+        out = subprocess.run([cc, *flags, "-fPIC", "-shared", src, "-o", lib, "-lm"],
+                             capture_output=True, text=True)
+        if out.returncode:
+            raise SimulationError(f"compile_c: {cc} failed: {out.stderr.strip()[-2000:]}",
+                                  hint="simulate without compile_c, or check the compiler")
+        self.span_dae = ca.external("span_dae", lib)
+        self._integrators = {}
+        self.compiled_library = lib
+        return _t.perf_counter() - tic
+
     # -- pickling: Functions travel, symbolic model objects do not --------------
-    _FUNCTIONS = ("dae", "out", "events", "span_dae")
+    _FUNCTIONS = ("dae", "out", "events", "span_dae", "z_init")
 
     def __getstate__(self):
         state = {k: getattr(self, k) for k in self._FUNCTIONS}

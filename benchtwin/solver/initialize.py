@@ -48,6 +48,7 @@ def consistent_initial(csys, x0, z_guess, p, u0, t0, tol=1e-8):
     if csys.nz == 0:
         return np.zeros(0), report
     solver = algebraic_solver(csys)
+    z_guess = np.array(csys.z_init(x0, z_guess, p, u0, t0)).ravel()
     q = np.concatenate([x0, p, u0, [t0]])
     z0, res, method = solver.solve(z_guess, q)
     report.solved = dict(zip(s.z_paths, map(float, z0)))

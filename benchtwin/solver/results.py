@@ -10,9 +10,12 @@ class Result:
     lists the names; ``res.units[path]`` gives each unit.
     """
 
-    def __init__(self, t, values, paths, units, parameters, init_report, events, stats=None):
+    def __init__(self, t, values, paths, units, parameters, init_report, events, stats=None,
+                 direct=None):
         self.t = np.asarray(t)
-        self._values = np.asarray(values)  # shape (len(paths), len(t))
+        # values: array (len(paths), len(t)), or a callable computing it on first use
+        self._values = values if callable(values) else np.asarray(values)
+        self._direct = direct or {}
         self.paths = list(paths)
         self._index = {p: k for k, p in enumerate(self.paths)}
         self.units = units
@@ -24,11 +27,16 @@ class Result:
     def __getitem__(self, path):
         if path in ("time", "t"):
             return self.t
+        if path in self._direct:
+            return self._direct[path]
         try:
-            return self._values[self._index[path]]
+            k = self._index[path]
         except KeyError:
             close = [p for p in self.paths if path.split(".")[-1] in p][:6]
             raise KeyError(f"no variable {path!r} in the result; similar: {close}") from None
+        if callable(self._values):
+            self._values = np.asarray(self._values())
+        return self._values[k]
 
     def __contains__(self, path):
         return path in self._index

@@ -131,10 +131,16 @@ class Simulator:
                     raise SimulationError("more than 10000 events: the model chatters",
                                           hint=f"check the event of {events[-1][1]}")
         U = np.array([sg.at(grid) for sg in signals]).reshape(len(signals), len(grid))
-        Y = self._outputs(X, Z, P, U, grid)
         stats = dict(self.s.stats, wall_s=_clock.perf_counter() - wall, events=len(events))
-        return Result(grid, Y, self.c.output_paths + self.s.u_paths + self.s.p_paths,
-                      dict(self.s.units), dict(zip(self.s.p_paths, p)), report, events, stats)
+        # states, inputs and parameters are at hand; every other variable is computed
+        # from them by the output map, once, when a result first asks for one
+        direct = dict(zip(self.s.x_paths, X))
+        direct.update(zip(self.s.u_paths, U))
+        direct.update(zip(self.s.p_paths, P))
+        return Result(grid, lambda: self._outputs(X, Z, P, U, grid),
+                      self.c.output_paths + self.s.u_paths + self.s.p_paths,
+                      dict(self.s.units), dict(zip(self.s.p_paths, p)), report, events, stats,
+                      direct=direct)
 
     # -- pieces -------------------------------------------------------------
     @staticmethod
@@ -168,8 +174,9 @@ class Simulator:
                 f"{msg[-1] if msg else exc}",
                 hint="tighten or loosen rtol/atol, check parameters for unphysical values, "
                      "or give max_step") from None
-        xs = np.array(sol["xf"]).reshape(self.c.nx, -1)
-        zs = np.array(sol["zf"]).reshape(self.c.nz, -1) if self.c.nz else np.zeros((0, xs.shape[1]))
+        # DM.full() copies in one block; np.array(DM) goes element by element
+        xs = sol["xf"].full().reshape(self.c.nx, -1)
+        zs = sol["zf"].full().reshape(self.c.nz, -1) if self.c.nz else np.zeros((0, xs.shape[1]))
         if not np.all(np.isfinite(xs)):
             raise SimulationError(f"the solution became NaN or infinite near t = {pts[0]:.6g} s",
                                   hint="check parameters and start values")
@@ -266,7 +273,7 @@ class Simulator:
         n = len(grid)
         F = self.c.output_map(n)
         Uin = U if U.size else np.zeros((0, n))
-        Y = np.array(F(X, Z, P, Uin, grid.reshape(1, -1)))
+        Y = F(X, Z, P, Uin, grid.reshape(1, -1)).full()
         return np.vstack([Y.reshape(-1, n), Uin, P])
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from ..components.variables import DerivativeOf, derivative_symbol, lookup, time
 from ..errors import StructuralError
 from .alias import find_aliases
-from .blt import blt
+from .blt import Block, blt
 from .dulmage_mendelsohn import dulmage_mendelsohn
 from .flatten import FlatEquation
 from .incidence import incidence
@@ -46,6 +46,9 @@ class StructuredDAE:
         Residuals ``0 = g``, one per ``z``.
     outputs : dict path -> SX
         Every variable of the flat model (and ``der(state)``), for results.
+    z_init : list of SX
+        Start guess of each ``z`` in ``x, z, p, u, t``: ``z`` itself, or for an
+        unknown kept algebraic only to keep the Jacobian sparse, its solution.
     unknowns : list of SX
         The unknowns ``blocks`` index (``Block.unknowns``), in matching order.
     """
@@ -78,6 +81,7 @@ class StructuredDAE:
     flat: object = None
     parameter_decls: list = field(default_factory=list)
     unknowns: list = field(default_factory=list)  # what ``blocks`` index: der(x), then the rest
+    z_init: list = field(default_factory=list)  # start guess of each z in x, z, p, u, t
 
 
 #: largest algebraic loop solved symbolically when it is linear with parameter coefficients
@@ -163,33 +167,30 @@ def structure(flat):
     param_h = {p.element_hash() for p in param_syms}
     solved_syms, solved_exprs = [], []
     keep_eq, keep_var = [], []
-    for b in blocks:
-        if b.is_scalar:
-            i, j = b.equations[0], b.unknowns[0]
-            v = unknowns[j]
-            f = res[i]
-            a = ca.jacobian(f, v)
-            if not ca.depends_on(a, v) and _only_parameters(a, param_h) and \
-                    not (a.is_constant() and float(ca.evalf(a)) == 0.0):
-                b0 = ca.substitute(f, v, ca.SX(0))
-                solved_syms.append(v)
-                solved_exprs.append(-b0 / a)
+    chain_syms, chain_exprs, fill_kept = [], [], []  # every solvable block, in BLT order
+    fill = _FillTracker(rows, incidence(res, [s.sym for s in states]))
+    solved = {}  # unknown index -> (symbol, expression), in BLT order
+    for b in _torn(blocks, rows, res, unknowns, param_h):
+        sol = b.solution if isinstance(b, _Pair) else _solve_block(b, res, unknowns, param_h)
+        if sol is not None:
+            chain_syms.extend(sol[0])
+            chain_exprs.extend(sol[1])
+            if fill.may_solve(b):
+                for j, sym, e in zip(b.unknowns, sol[0], sol[1]):
+                    solved[j] = (sym, e)
+                fill.solve(b)
                 continue
-        elif len(b.equations) <= MAX_LINEAR_BLOCK:
-            vs = ca.vertcat(*[unknowns[j] for j in b.unknowns])
-            fs = ca.vertcat(*[res[i] for i in b.equations])
-            A = ca.jacobian(fs, vs)
-            if not ca.depends_on(A, vs) and _only_parameters(A, param_h):
-                # a linear loop with parameter coefficients (rigidly joined inertias):
-                # solved once, symbolically, instead of by Newton at every step
-                sol = ca.solve(A, -ca.substitute(fs, vs, ca.SX.zeros(vs.numel())))
-                for k, j in enumerate(b.unknowns):
-                    solved_syms.append(unknowns[j])
-                    solved_exprs.append(sol[k])
-                continue
+            # substituting this block would make the final expressions depend on many
+            # unknowns (a flow along a long header is the sum of every branch before
+            # it), so the Jacobian would fill in: it stays an algebraic equation, and its
+            # solution only gives the start guess of its unknown
+            fill_kept.extend(sol[0])
         keep_eq.extend(b.equations)
         keep_var.extend(b.unknowns)
+    solved_syms = [sym for sym, _ in solved.values()]
+    solved_exprs = [e for _, e in solved.values()]
     stats["solved_symbolically"] = len(solved_syms)
+    stats["kept_for_sparsity"] = len(fill_kept)
 
     z = [unknowns[j] for j in keep_var]
     alg = [res[i] for i in keep_eq]
@@ -206,6 +207,13 @@ def structure(flat):
 
     subst_old = list(solved_syms)
     subst_new = list(solved_exprs)
+    z_init = list(z)
+    if fill_kept:
+        # start guesses of the unknowns kept for sparsity: their solutions evaluated in
+        # BLT order, i.e. fully substituted (dense, but only evaluated, never differentiated)
+        full, _ = ca.substitute_inplace(chain_syms, chain_exprs, [], False)
+        guess = {sym.element_hash(): e for sym, e in zip(chain_syms, full)}
+        z_init = [guess.get(v.element_hash(), v) for v in z]
 
     def express(exprs):
         out = exprs
@@ -265,7 +273,139 @@ def structure(flat):
         u_start=np.array([i.start for i in flat.inputs], dtype=float),
         ode=list(ode), alg=list(alg), alg_origins=alg_origins, outputs=outputs,
         events=events, units=units, stats=stats, blocks=blocks, equations=equations,
-        flat=flat, parameter_decls=list(flat.parameters), unknowns=list(unknowns))
+        flat=flat, parameter_decls=list(flat.parameters), unknowns=list(unknowns),
+        z_init=z_init)
+
+
+#: algebraic loops at least this large are torn (explicit equations substituted)
+MIN_TORN_BLOCK = 64
+
+#: most unknowns and states an expression may depend on after symbolic substitution;
+#: wider ones stay algebraic, so every row of the DAE Jacobian stays short (few colours)
+MAX_FILL = 16
+
+
+class _FillTracker:
+    """What each unknown's final expression will depend on, as blocks are solved in BLT order.
+
+    A block solved symbolically is substituted into everything after it, so an
+    equation's final dependencies are the union of those of the solved unknowns
+    it uses (a chain ``m_k = m_(k-1) - r_k`` ends up depending on every ``r``).
+    A block that would exceed :data:`MAX_FILL` stays algebraic. Sets stay
+    capped, so the bookkeeping is linear in the number of incidences.
+    """
+
+    def __init__(self, rows, state_rows):
+        self.rows, self.state_rows = rows, state_rows
+        self.deps = {}  # solved unknown -> set of kept unknowns j and states (-1 - k)
+
+    def may_solve(self, b):
+        own = set(b.unknowns)
+        out = set()
+        for i in b.equations:
+            for j in self.rows[i]:
+                if j not in own:
+                    d = self.deps.get(j)
+                    if d is None:
+                        out.add(j)
+                    else:
+                        out |= d
+            out.update(-1 - k for k in self.state_rows[i])
+            if len(out) > MAX_FILL:
+                return False
+        self._pending = out
+        return True
+
+    def solve(self, b):
+        for j in b.unknowns:
+            self.deps[j] = self._pending
+
+
+class _Pair(Block):
+    """One equation of an algebraic loop and the unknown it is explicit in."""
+
+    def __init__(self, i, j, solution):
+        super().__init__([i], [j])
+        self.solution = solution  # (unknowns, expressions), or None: a residual (tear)
+
+
+def _torn(blocks, rows, res, unknowns, param_h):
+    """Blocks in BLT order, each algebraic loop split into residuals and explicit pairs.
+
+    Inside a loop, an equation linear in its matched unknown (with a
+    parameter coefficient) can be solved for it and substituted, as long as
+    the substitutions can be ordered. A depth-first search over those
+    explicit pairs (an edge where one pair's equation uses another's
+    unknown) makes them a residual wherever it meets a cycle (the target of
+    a back edge): what remains is acyclic, and its DFS postorder is an
+    evaluation order. Linear in the size of the loop; the residuals are the
+    tearing variables left to the Newton solver of IDAS.
+    """
+    for b in blocks:
+        if len(b.equations) < MIN_TORN_BLOCK:
+            # a small loop goes whole to Newton: cheap, and its pieces keep their exact
+            # solutions (a stopped pump's flow is exactly zero, not zero to tolerance)
+            yield b
+            continue
+        pairs = {}
+        for i, j in zip(b.equations, b.unknowns):
+            # inside a loop only a constant pivot is trusted: a parameter may be set to
+            # zero at run time (a closed link's status), and the torn loop would divide by it
+            pairs[j] = (i, _solve_block(Block([i], [j]), res, unknowns, set()))
+        torn, done, order = set(), set(), []
+        on_stack = set()
+        for root in pairs:
+            if root in done or pairs[root][1] is None:
+                continue
+            stack = [(root, iter(rows[pairs[root][0]]))]
+            on_stack.add(root)
+            while stack:
+                j, it = stack[-1]
+                for k in it:
+                    if k == j or k not in pairs or pairs[k][1] is None or k in torn \
+                            or k in done:
+                        continue
+                    if k in on_stack:
+                        torn.add(k)  # back edge: k closes a cycle, so k stays a residual
+                        continue
+                    on_stack.add(k)
+                    stack.append((k, iter(rows[pairs[k][0]])))
+                    break
+                else:
+                    stack.pop()
+                    on_stack.discard(j)
+                    done.add(j)
+                    if j not in torn:
+                        order.append(j)
+        for j, (i, sol) in pairs.items():
+            if sol is None or j in torn:
+                yield _Pair(i, j, None)
+        for j in order:
+            if j not in torn:
+                yield _Pair(pairs[j][0], j, pairs[j][1])
+
+
+def _solve_block(b, res, unknowns, param_h):
+    """``(unknowns, expressions)`` if block ``b`` is linear with parameter coefficients, else None."""
+    if b.is_scalar:
+        i, j = b.equations[0], b.unknowns[0]
+        v = unknowns[j]
+        f = res[i]
+        a = ca.jacobian(f, v)
+        if not ca.depends_on(a, v) and _only_parameters(a, param_h) and \
+                not (a.is_constant() and float(ca.evalf(a)) == 0.0):
+            b0 = ca.substitute(f, v, ca.SX(0))
+            return [v], [-b0 / a]
+    elif len(b.equations) <= MAX_LINEAR_BLOCK:
+        vs = ca.vertcat(*[unknowns[j] for j in b.unknowns])
+        fs = ca.vertcat(*[res[i] for i in b.equations])
+        A = ca.jacobian(fs, vs)
+        if not ca.depends_on(A, vs) and _only_parameters(A, param_h):
+            # a linear loop with parameter coefficients (rigidly joined inertias):
+            # solved once, symbolically, instead of by Newton at every step
+            sol = ca.solve(A, -ca.substitute(fs, vs, ca.SX.zeros(vs.numel())))
+            return [unknowns[j] for j in b.unknowns], [sol[k] for k in range(len(b.unknowns))]
+    return None
 
 
 def _only_parameters(expr, param_hashes):
