@@ -18,9 +18,14 @@ exactly ``n_cyl g x_coolant W_cycle / eta_i``; on a cycle-averaged
 crankshaft it is the same mean. Cylinders with their own wall heat
 (:class:`.PhysicalCylinder`) connect their ``wall`` ports to the block
 directly: a connection of THERMAL ports already sums their heat flows.
+
+Towards the exhaust kinetics, :func:`burned_gas_temperature` splits a
+single-zone cylinder state into its burned and unburned zones.
 """
 
 import math
+
+import casadi as ca
 
 from ...components import ROTATIONAL, THERMAL, Component
 from ...errors import ModelDefinitionError
@@ -78,3 +83,41 @@ class FuelHeatRejection(Component):
             self.Q_flow == self.x_coolant * self.P_fuel,
             self.heat_port.Q_flow == -self.Q_flow,
         ]
+
+
+def burned_gas_temperature(gas, T, xb, T_unburned, y_unburned, y_min=1e-3):
+    """Burned-zone temperature (K) of a single-zone cylinder state, by an energy split.
+
+    The single-zone cylinder (:class:`.PhysicalCylinder`) knows the mean
+    temperature ``T`` of its mixture, the burned-gas mass fraction ``xb`` and
+    the end-gas temperature ``T_unburned``. The unburned zone is the charge
+    not yet reached by the flame, a mass fraction ``y_unburned`` (for a
+    homogeneous charge ``m_fuel (1 + AFR) / m``); the burned zone is the rest:
+    burned gas, and in a lean engine the excess air that burned with it.
+    Splitting the internal energy between the zones::
+
+        u(T, xb) = y_u u_fresh(T_u) + (1 - y_u) u(T_b, xb / (1 - y_u))
+
+    gives ``T_b``. Before the spark (``y_u = 1 - xb``, ``T_u = T``) and after
+    combustion (``y_u = 0``) it is ``T`` itself; during combustion it is the
+    hot burned gas in which NO forms. ``y_u`` is clipped to ``[0, 1 - xb]``
+    (the unburned zone is fresh gas; a charge richer than the ``AFR`` used
+    for ``y_u`` would otherwise claim more) and ``1 - y_u`` floored at ``y_min``.
+
+    Parameters
+    ----------
+    gas : GasMixture
+    T, T_unburned : K
+    xb, y_unburned : 1
+        Burned-gas and unburned-charge mass fractions (floats or SX).
+
+    Returns
+    -------
+    T_b : K
+    """
+    symbolic = any(isinstance(v, (ca.SX, ca.MX)) for v in (T, xb, T_unburned, y_unburned))
+    lo, hi = (ca.fmax, ca.fmin) if symbolic else (max, min)
+    y_u = lo(hi(y_unburned, 1.0 - xb), 0.0)
+    y_b = lo(1.0 - y_u, y_min)
+    u_b = (gas.u(T, xb) - y_u * gas.fresh.u(T_unburned)) / y_b
+    return gas.T_from_u(u_b, xb / y_b)
