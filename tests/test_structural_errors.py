@@ -107,3 +107,14 @@ def test_floating_sub_network_is_named():
 def test_structural_errors_subclass_builtins():
     assert issubclass(StructuralError, ValueError)
     assert issubclass(ConnectionError_, TypeError)
+
+
+def test_leaf_of_a_partial_base_is_still_checked():
+    from benchtwin.library.mechanical import PartialCompliant
+
+    class BadSpring(PartialCompliant):
+        """Forgets its constitutive law: the base's three equations only."""
+
+    s = Component("sys")
+    with pytest.raises(UnbalancedComponentError, match="BadSpring 'spring'"):
+        s.spring = BadSpring("spring")

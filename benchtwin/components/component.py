@@ -110,7 +110,8 @@ class Component:
     ----------------
     partial : bool
         True for bases that only hold port bookkeeping; they are not
-        balance-checked.
+        balance-checked. Not inherited: a subclass is checked unless it
+        declares ``partial = True`` itself.
     """
 
     partial = False
@@ -276,7 +277,9 @@ class Component:
 
     def check_balance(self):
         """Raise :class:`UnbalancedComponentError` unless equations match unknowns."""
-        if self.partial or self._balance_checked:
+        # ``partial`` marks the class that declares it, not its subclasses: a leaf
+        # extending a partial base is a full component and must balance
+        if type(self).__dict__.get("partial", False) or self._balance_checked:
             return
         from ..solver.balance import check_component_balance  # late: solver pass
         check_component_balance(self)

@@ -8,7 +8,7 @@ fixed by whatever it is connected to).
 
 from ..components.ports import Port, SignalPort
 from ..errors import UnbalancedComponentError
-from .flatten import flatten
+from .flatten import component_equations, flatten
 
 
 def interface_ports(comp):
@@ -29,8 +29,22 @@ def balance_counts(comp):
     return len(flat.equations), n_unknown, flat
 
 
+def leaf_counts(comp):
+    """``(n_equations, n_unknowns)`` of a component without children, counted directly."""
+    n_unknown = len(comp.variables)
+    for p in comp.ports.values():
+        n_unknown += len(p.variables)
+        if isinstance(p, Port) or p.direction == "input":
+            n_unknown -= 1  # a flow, or an input: set from outside
+    return len(component_equations(comp)), n_unknown
+
+
 def check_component_balance(comp):
     """Raise :class:`UnbalancedComponentError` naming ``comp`` if unbalanced."""
+    if not comp.children and not comp.connections:
+        n_eq, n_unk = leaf_counts(comp)  # the common case, without a flatten
+        if n_eq == n_unk:
+            return
     n_eq, n_unk, flat = balance_counts(comp)
     if n_eq == n_unk:
         return
