@@ -170,8 +170,10 @@ def structure(flat):
     chain_syms, chain_exprs, fill_kept = [], [], []  # every solvable block, in BLT order
     fill = _FillTracker(rows, incidence(res, [s.sym for s in states]))
     solved = {}  # unknown index -> (symbol, expression), in BLT order
-    for b in _torn(blocks, rows, res, unknowns, param_h):
-        sol = b.solution if isinstance(b, _Pair) else _solve_block(b, res, unknowns, param_h)
+    pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
+    for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
+        sol = b.solution if isinstance(b, _Pair) else \
+            _solve_block(b, res, unknowns, param_h, pivots)
         if sol is not None:
             chain_syms.extend(sol[0])
             chain_exprs.extend(sol[1])
@@ -329,7 +331,7 @@ class _Pair(Block):
         self.solution = solution  # (unknowns, expressions), or None: a residual (tear)
 
 
-def _torn(blocks, rows, res, unknowns, param_h):
+def _torn(blocks, rows, res, unknowns, param_h, pivots):
     """Blocks in BLT order, each algebraic loop split into residuals and explicit pairs.
 
     Inside a loop, an equation linear in its matched unknown (with a
@@ -351,7 +353,8 @@ def _torn(blocks, rows, res, unknowns, param_h):
         for i, j in zip(b.equations, b.unknowns):
             # inside a loop only a constant pivot is trusted: a parameter may be set to
             # zero at run time (a closed link's status), and the torn loop would divide by it
-            pairs[j] = (i, _solve_block(Block([i], [j]), res, unknowns, set()))
+            sol, kind = pivots.get((i, j), (None, None))
+            pairs[j] = (i, sol if kind == "constant" else None)
         torn, done, order = set(), set(), []
         on_stack = set()
         for root in pairs:
@@ -385,17 +388,57 @@ def _torn(blocks, rows, res, unknowns, param_h):
                 yield _Pair(pairs[j][0], j, pairs[j][1])
 
 
-def _solve_block(b, res, unknowns, param_h):
+def _scalar_solutions(blocks, rows, res, unknowns, param_h):
+    """Explicit solutions of every scalar pair (equation i, unknown j) the passes may use.
+
+    Returns ``{(i, j): (([v], [expr]), kind)}`` with kind 'constant' or 'parameter' for
+    the pivot ``df/dv``, for pairs linear in their unknown with a non-zero pivot.
+    The pairs are solved in batches in which no equation uses another pair's
+    unknown, so one Jacobian and one substitution serve a whole batch instead of
+    one CasADi call per block.
+    """
+    pairs = []
+    for b in blocks:
+        if b.is_scalar or len(b.equations) >= MIN_TORN_BLOCK:
+            pairs.extend(zip(b.equations, b.unknowns))
+    batches = []  # [pairs, unknowns in batch, unknowns used by its equations]
+    for i, j in pairs:
+        used = set(rows[i])
+        for batch in batches[-32:]:
+            if j not in batch[2] and not (used & batch[1]):
+                break
+        else:
+            batch = [[], set(), set()]
+            batches.append(batch)
+        batch[0].append((i, j))
+        batch[1].add(j)
+        batch[2].update(used - {j})
+    out = {}
+    for members, _, _ in batches:
+        fs = ca.vertcat(*[res[i] for i, _ in members])
+        vs = ca.vertcat(*[unknowns[j] for _, j in members])
+        a = ca.densify(ca.diag(ca.jacobian(fs, vs)))  # no cross terms within a batch
+        nonlinear = set(ca.jacobian_sparsity(a, vs).get_triplet()[0])
+        syms = ca.symvar(a)
+        varying = [x for x in syms if x.element_hash() not in param_h]
+        not_param = set(ca.jacobian_sparsity(a, ca.vertcat(*varying)).get_triplet()[0]) \
+            if varying else set()
+        not_const = set(ca.jacobian_sparsity(a, ca.vertcat(*syms)).get_triplet()[0]) \
+            if syms else set()
+        sol = ca.vertsplit(-ca.substitute(fs, vs, ca.SX.zeros(vs.numel())) / a)
+        a_split = ca.vertsplit(a)
+        for k, (i, j) in enumerate(members):
+            if k in nonlinear or k in not_param or a_split[k].is_zero():
+                continue
+            out[(i, j)] = (([unknowns[j]], [sol[k]]), "parameter" if k in not_const else "constant")
+    return out
+
+
+def _solve_block(b, res, unknowns, param_h, pivots):
     """``(unknowns, expressions)`` if block ``b`` is linear with parameter coefficients, else None."""
     if b.is_scalar:
-        i, j = b.equations[0], b.unknowns[0]
-        v = unknowns[j]
-        f = res[i]
-        a = ca.jacobian(f, v)
-        if not ca.depends_on(a, v) and _only_parameters(a, param_h) and \
-                not (a.is_constant() and float(ca.evalf(a)) == 0.0):
-            b0 = ca.substitute(f, v, ca.SX(0))
-            return [v], [-b0 / a]
+        sol, _ = pivots.get((b.equations[0], b.unknowns[0]), (None, None))
+        return sol
     elif len(b.equations) <= MAX_LINEAR_BLOCK:
         vs = ca.vertcat(*[unknowns[j] for j in b.unknowns])
         fs = ca.vertcat(*[res[i] for i in b.equations])
