@@ -25,6 +25,9 @@ from .mixture import FuelInjector, LambdaInjector
 from .throttle import Orifice, Throttle
 from .valves import choked_mass_flow, orifice_mass_flow, valve_lift
 
+# coupling to the cooling circuit and the exhaust
+from .coupling import FuelHeatRejection, burned_gas_temperature
+
 __all__ = [
     # mechanical side and bench
     "Crankshaft", "Flywheel", "Reducer", "Driveshaft", "VehicleLoad", "cylinder_phases",
@@ -40,4 +43,6 @@ __all__ = [
     "LambdaInjector", "ExhaustKinetics", "equilibrium_fractions", "no_rate",
     "zeldovich_constants", "douaud_eyzat_delay", "knock_onset", "orifice_mass_flow",
     "choked_mass_flow", "valve_lift",
+    # coupling to the cooling circuit and the exhaust
+    "FuelHeatRejection", "burned_gas_temperature",
 ]
