@@ -16,13 +16,13 @@ bypass flow) and ``hose_heat_loss=True`` (both hoses lose heat to ambient
 through ``UA_hose``).
 """
 
-import os
-from pathlib import Path
 
 import numpy as np
 
 from benchtwin import Component, Table, connect, simulate
-from benchtwin.errors import DataFileError, InputError
+from benchtwin.components import set_parameters
+from benchtwin.errors import DataFileError
+from benchtwin.io.reference import read_reference, shared_dir
 from benchtwin.library.thermal import PrescribedHeatFlow
 from benchtwin.library.thermofluid import (Ambient, EngineJacket, ExpansionTank, Medium, Pipe,
                                            Pump, Radiator, Thermostat)
@@ -92,45 +92,13 @@ def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
 
 
 def apply_overrides(system, overrides):
-    """Set parameter values by path (``"radiator.UA"`` or ``radiator__UA``), range-checked."""
-    for key, value in overrides.items():
-        path = key.replace("__", ".")
-        *names, pname = path.split(".")
-        comp = system
-        for n in names:
-            comp = comp.children.get(n)
-            if comp is None:
-                break
-        decl = comp.parameters.get(pname) if comp is not None else None
-        if decl is None:
-            raise InputError(f"cooling_loop.build(): no parameter {path!r}",
-                             hint="name it as component.parameter, e.g. radiator.UA, pump.H0, "
-                                  "jacket.UA")
-        decl.value = decl.check(value)
-
-
-def shared_dir():
-    """Folder of the reference CSVs: $BENCHTWIN_SHARED, else ../shared/benchmarks of the repo."""
-    env = os.environ.get("BENCHTWIN_SHARED")
-    if env:
-        p = Path(env)
-        return p / "benchmarks" if (p / "benchmarks").is_dir() else p
-    return Path(__file__).resolve().parents[2] / "shared" / "benchmarks"
+    """Set parameter values by path (``"a.b"`` or ``a__b``), range-checked."""
+    set_parameters(system, overrides, where="cooling_loop.build()")
 
 
 def reference(path=None):
     """The reference (or a measured) run as a DataFrame with :data:`COLUMNS`."""
-    import pandas as pd
-    path = Path(path) if path is not None else shared_dir() / "cooling_loop_nominal.csv"
-    if not path.is_file():
-        raise DataFileError("reference CSV not found", path=str(path),
-                            hint="set BENCHTWIN_SHARED to the folder holding benchmarks/")
-    df = pd.read_csv(path)
-    missing = [c for c in COLUMNS[:4] if c not in df.columns]
-    if missing:
-        raise DataFileError(f"missing columns {missing}", path=str(path), line=1,
-                            hint=f"the header must hold {', '.join(COLUMNS)}")
-    return df
+    return read_reference(path if path is not None else shared_dir() / "cooling_loop_nominal.csv", COLUMNS[:4])
 
 
 #: the benchmark's input schedule: (start s, heat W, pump speed rpm, air kg/s)

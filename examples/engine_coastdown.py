@@ -19,13 +19,13 @@ parameter paths: ``crankshaft.J``, ``friction.b``, ``friction.tau_c``,
 """
 
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 
 from benchtwin import Component, connect, simulate
+from benchtwin.components import set_parameters
 from benchtwin.errors import DataFileError, InputError
+from benchtwin.io.reference import read_reference, shared_dir
 from benchtwin.library.control import Constant
 from benchtwin.library.engine import (CoulombFriction, Crankshaft, SimplifiedEngine,
                                       StribeckFriction, ViscousFriction, andrade_viscosity)
@@ -82,43 +82,13 @@ def build(friction="viscous", omega0=OMEGA0, **overrides):
 
 
 def apply_overrides(system, overrides):
-    """Set parameter values by path (``"friction.b"`` or ``friction__b``), range-checked."""
-    for key, value in overrides.items():
-        path = key.replace("__", ".")
-        *names, pname = path.split(".")
-        comp = system
-        for n in names:
-            comp = comp.children.get(n) if comp is not None else None
-        decl = comp.parameters.get(pname) if comp is not None else None
-        if decl is None:
-            raise InputError(f"engine_coastdown.build(): no parameter {path!r}",
-                             hint="name it as component.parameter, e.g. crankshaft.J, "
-                                  "friction.b, throttle.k")
-        decl.value = decl.check(value)
-
-
-def shared_dir():
-    """Folder of the reference CSVs: $BENCHTWIN_SHARED, else ../shared/benchmarks of the repo."""
-    env = os.environ.get("BENCHTWIN_SHARED")
-    if env:
-        p = Path(env)
-        return p / "benchmarks" if (p / "benchmarks").is_dir() else p
-    return Path(__file__).resolve().parents[2] / "shared" / "benchmarks"
+    """Set parameter values by path (``"a.b"`` or ``a__b``), range-checked."""
+    set_parameters(system, overrides, where="engine_coastdown.build()")
 
 
 def reference(path=None):
     """The reference (or a measured) run-down as a DataFrame with :data:`COLUMNS`."""
-    import pandas as pd
-    path = Path(path) if path is not None else shared_dir() / "engine_coastdown_nominal.csv"
-    if not path.is_file():
-        raise DataFileError("reference CSV not found", path=str(path),
-                            hint="set BENCHTWIN_SHARED to the folder holding benchmarks/")
-    df = pd.read_csv(path)
-    missing = [c for c in COLUMNS if c not in df.columns]
-    if missing:
-        raise DataFileError(f"missing columns {missing}", path=str(path), line=1,
-                            hint=f"the header must hold {', '.join(COLUMNS)}")
-    return df
+    return read_reference(path if path is not None else shared_dir() / "engine_coastdown_nominal.csv", COLUMNS)
 
 
 def run(data=None, system=None, rtol=1e-10, atol=1e-8, **kw):

@@ -19,7 +19,7 @@ import math
 
 import casadi as ca
 
-from ..errors import ConnectionError_, ModelDefinitionError
+from ..errors import ConnectionError_, InputError, ModelDefinitionError
 from .ports import Port, SignalPort
 from .variables import Discrete, InStream, Parameter, Variable, lookup
 
@@ -287,6 +287,28 @@ class Component:
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.label}>"
+
+
+def set_parameters(system, values, where=None):
+    """Set parameter values by path below ``system``, range-checked.
+
+    ``values`` maps ``"radiator.UA"`` (or ``radiator__UA``, usable as a Python
+    keyword) to a value in the parameter's unit. An unknown path raises
+    :class:`InputError` naming ``where`` (default: the system).
+    """
+    for key, value in values.items():
+        path = key.replace("__", ".")
+        *names, pname = path.split(".")
+        comp = system
+        for n in names:
+            comp = comp.children.get(n) if comp is not None else None
+        decl = comp.parameters.get(pname) if comp is not None else None
+        if decl is None:
+            params = [d.path or d.name for c in system.walk() for d in c.parameters.values()][:8]
+            raise InputError(
+                f"{where or system.label}: no parameter {path!r}",
+                hint="name it as component.parameter, e.g. " + ", ".join(params))
+        decl.value = decl.check(value)
 
 
 def resolve_port(item):
