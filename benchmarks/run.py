@@ -79,20 +79,30 @@ def ladder_case(components, repeats, with_scipy):
     new = {"rad0.UA": 1500.0, "pump.H0": 13.0}
     t["resimulate_new_params"] = median_time(lambda: run(new), repeats)
     # hand-written CasADi: build (expressions and integrator), then simulate
-    hw_build, hw = clock(lambda: handwritten.LadderDAE(n))
-    hw_build += clock(lambda: hw.integrator(grid, RTOL, ATOL))[0]
-    t["handwritten_build"] = hw_build
-    t["handwritten_simulate"] = median_time(lambda: hw.simulate(grid, ladder.LADDER_INPUTS,
-                                                                RTOL, ATOL), repeats)
-    ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
-    t["diff_handwritten_K"] = max(abs(res.final(k) - v) for k, v in ref.items())
+    ref = None
+    try:
+        hw_build, hw = clock(lambda: handwritten.LadderDAE(n))
+        hw_build += clock(lambda: hw.integrator(grid, RTOL, ATOL))[0]
+        t["handwritten_build"] = hw_build
+        t["handwritten_simulate"] = median_time(lambda: hw.simulate(grid, ladder.LADDER_INPUTS,
+                                                                    RTOL, ATOL), repeats)
+        ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
+        t["diff_handwritten_K"] = max(abs(res.final(k) - v) for k, v in ref.items())
+    except RuntimeError as exc:  # the comparison fails, not benchtwin: say so, go on
+        t["handwritten_error"] = str(exc).strip().splitlines()[-1][:200]
+        print(f"ladder {components}: hand-written model failed: {t['handwritten_error']}")
     if with_scipy:
-        k = 1 if components > 300 else max(1, repeats // 2)
-        t["scipy_simulate"] = median_time(
-            lambda: scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL), k)
-        y = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL)
-        fin = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).final(y)
-        t["diff_scipy_K"] = max(abs(fin[k] - v) for k, v in ref.items())
+        try:
+            k = 1 if components > 300 else max(1, repeats // 2)
+            t["scipy_simulate"] = median_time(
+                lambda: scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL), k)
+            y = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL)
+            fin = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).final(y)
+            if ref is not None:
+                t["diff_scipy_K"] = max(abs(fin[k] - v) for k, v in ref.items())
+        except Exception as exc:  # noqa: BLE001 - a failed reference is reported, not fatal
+            t["scipy_error"] = str(exc).strip().splitlines()[-1][:200]
+            print(f"ladder {components}: scipy model failed: {t['scipy_error']}")
     t.update(components=ladder.ladder_components(n), branches=n, states=csys.nx,
              algebraics=csys.nz)
     return t
@@ -145,6 +155,20 @@ def memory_case(components):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def build_only_case(components):
+    """Stage times from Python objects to a ready integrator, and peak RSS, in a fresh process."""
+    code = ("import sys, json, resource; sys.path.insert(0, %r); import run, ladder, numpy as np; "
+            "t, c = run.build_stages(lambda: ladder.cooling_ladder(ladder.branches_for(%d))); "
+            "g = np.linspace(0, 1, run.N_OUT); "
+            "t['integrator'], _ = run.clock(lambda: c.integrator(g, run.RTOL, run.ATOL)); "
+            "t['build'] = sum(t.values()); t['components'] = %d; t['states'] = c.nx; "
+            "t['algebraics'] = c.nz; "
+            "t['peak_rss_MB'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
+            "print(json.dumps(t))") % (HERE, components, components)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def exponent(rows):
     """Least-squares slope of log(build) against log(components), sizes of 99 and up."""
     pts = [(r["components"], r["build"]) for r in rows if r["components"] >= 99]
@@ -156,6 +180,11 @@ def exponent(rows):
 
 def fmt(v, spec=".3f"):
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def ratio(a, b):
+    """a / b, or None where either figure is missing."""
+    return a / b if a is not None and b else None
 
 
 def print_tables(lrows, erows, slope):
@@ -170,9 +199,9 @@ def print_tables(lrows, erows, slope):
             r["components"], r["states"], r["algebraics"], fmt(r["construct"]),
             fmt(r["flatten"]), fmt(r["structure"]), fmt(r["functions"]), fmt(r["integrator"]),
             fmt(r["build"]), fmt(r["first_simulate"]), fmt(r["simulate"]),
-            fmt(r["resimulate_new_params"]), fmt(r["handwritten_simulate"]), fmt(sc),
-            fmt(r["simulate"] / r["handwritten_simulate"], ".2f"),
-            fmt(sc / r["simulate"] if sc else None, ".2f"), fmt(r["diff_handwritten_K"], ".1e"))))
+            fmt(r["resimulate_new_params"]), fmt(r.get("handwritten_simulate")), fmt(sc),
+            fmt(ratio(r["simulate"], r.get("handwritten_simulate")), ".2f"),
+            fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"))))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
     print("\nengine, crank-angle resolved (1 deg output), 1 s simulated (seconds)")
     head = ("cyl", "x", "build", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw",
@@ -192,9 +221,9 @@ def print_tables(lrows, erows, slope):
     for r in lrows:
         sc = r.get("scipy_simulate")
         print(f"  ladder {r['components']:>6} components: bt/hw "
-              f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
-              f"{fmt(sc / r['simulate'] if sc else None, '.1f')}, "
-              f"final-state difference {r['diff_handwritten_K']:.1e} K")
+              f"{fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}, scipy/bt "
+              f"{fmt(ratio(sc, r['simulate']), '.1f')}, "
+              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K")
     for r in erows:
         print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
               f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
@@ -241,9 +270,18 @@ def main(argv=None):
     ap.add_argument("--json", help="write the figures to this JSON file")
     ap.add_argument("--plot", help="write the scaling plot to this PNG")
     ap.add_argument("--repeats", type=int, default=None)
+    ap.add_argument("--components", help="comma-separated ladder sizes instead of the default")
+    ap.add_argument("--build-only", type=int, metavar="N",
+                    help="only build a ladder of about N components in a fresh process and "
+                         "print its stage times and peak resident memory")
     args = ap.parse_args(argv)
+    if args.build_only:
+        print(json.dumps(build_only_case(args.build_only), indent=1))
+        return
     repeats = args.repeats or (3 if args.quick else 5)
     sizes = QUICK_COMPONENTS if args.quick else FULL_COMPONENTS
+    if args.components:
+        sizes = [int(c) for c in args.components.split(",")]
     cylinders = [1, 4] if args.quick else [1, 4, 8, 16]
     wall = time.perf_counter()
     lrows = []
@@ -254,7 +292,7 @@ def main(argv=None):
             r = ladder_case(comp, repeats if comp < 999 else 3, comp <= SCIPY_MAX)
         lrows.append(r)
         print(f"ladder {r['components']}: build {r['build']:.3f} s, simulate "
-              f"{r['simulate']:.3f} s (hand-written {r['handwritten_simulate']:.3f} s)"
+              f"{r['simulate']:.3f} s (hand-written {fmt(r.get('handwritten_simulate'), '.3f')} s)"
               + (f", peak RSS {r['peak_rss_MB']:.0f} MB" if "peak_rss_MB" in r else ""),
               flush=True)
     erows = [engine_case(k, repeats, compile_c=(k == 4 and not args.quick)) for k in cylinders]
@@ -269,7 +307,7 @@ def main(argv=None):
         for r in lrows:
             cases.append({"system": "cooling_ladder", "n": r["components"], "build_s": r["build"],
                           "simulate_s": r["simulate"],
-                          "handwritten_simulate_s": r["handwritten_simulate"],
+                          "handwritten_simulate_s": r.get("handwritten_simulate"),
                           "scipy_simulate_s": r.get("scipy_simulate"), "details": r})
         for r in erows:
             cases.append({"system": "engine", "n": r["cylinders"], "build_s": r["build"],

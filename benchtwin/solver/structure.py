@@ -285,6 +285,8 @@ MIN_TORN_BLOCK = 64
 #: most unknowns and states an expression may depend on after symbolic substitution;
 #: wider ones stay algebraic, so every row of the DAE Jacobian stays short (few colours)
 MAX_FILL = 16
+#: most states such an expression may depend on
+MAX_STATE_FILL = 256
 
 
 class _FillTracker:
@@ -313,7 +315,10 @@ class _FillTracker:
                     else:
                         out |= d
             out.update(-1 - k for k in self.state_rows[i])
-            if len(out) > MAX_FILL:
+            n_states = sum(1 for j in out if j < 0)
+            # chains of algebraic unknowns are what fills the Jacobian in; a sum over
+            # many states (the torques of 16 cylinders on one crankshaft) is one dense row
+            if len(out) - n_states > MAX_FILL or n_states > MAX_STATE_FILL:
                 return False
         self._pending = out
         return True
