@@ -6,7 +6,7 @@ import pytest
 import benchtwin as bt
 from benchtwin.library.mechanical import Damper, Fixed, Inertia
 from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor
-from models import FlowSink, PressureSource, QuadraticPipe, Tank
+from models import PressureSource, QuadraticPipe, Tank
 
 
 def rc_system(C=10.0, G=2.0):

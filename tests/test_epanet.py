@@ -79,7 +79,7 @@ def test_mass_is_conserved_at_every_junction():
             net_in[a] -= q
         if b in net_in:
             net_in[b] += q
-    for nid, j in inp.junctions.items():
+    for nid in inp.junctions:
         demand = model.system.nodes[nid].parameters["demand"].value
         assert net_in[nid] == pytest.approx(demand, abs=1e-10)
 
@@ -164,7 +164,7 @@ def write_grid_inp(path, nx, ny, units="LPS", headloss="H-W", seed=1, valves=Tru
                 ((0.0, 85.0), (0.02, 80.0), (0.05, 66.0), (0.08, 40.0))],
               *[f" C4 {q * Qf:.10g} {h * L:.10g}" for q, h in
                 ((0.0, 75.0), (0.03, 65.0), (0.06, 30.0))],
-              f" C2 0 0", f" C2 {2e-3 * Qf:.10g} {1.5 * L:.10g}", f" C2 {10e-3 * Qf:.10g} {9 * L:.10g}",
+              " C2 0 0", f" C2 {2e-3 * Qf:.10g} {1.5 * L:.10g}", f" C2 {10e-3 * Qf:.10g} {9 * L:.10g}",
               "", "[PATTERNS]", " 1 0.8 1.2 1.0", " 2 1.4 0.6", "",
               "[OPTIONS]", f" Units {units}", f" Headloss {headloss}", "", "[TIMES]",
               " Duration 0", " Pattern Timestep 1:00", " Pattern Start 1:00", "", "[END]"]

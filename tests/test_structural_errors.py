@@ -3,7 +3,7 @@
 import pytest
 
 import benchtwin as bt
-from benchtwin import HYDRAULIC, THERMAL, Component
+from benchtwin import THERMAL, Component
 from benchtwin.errors import (ConnectionError_, NetworkReferenceError, StructuralError,
                               UnbalancedComponentError)
 from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor

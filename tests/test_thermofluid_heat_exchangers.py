@@ -111,7 +111,6 @@ def test_engine_jacket_block_time_constant():
     connect(s.tank.port, s.jacket.port_a)
     connect(s.heat.port, s.jacket.heat_port)
     res = benchtwin.simulate(s, 100.0, dt=1.0, rtol=1e-10, atol=1e-10)
-    C = 18400.0 + 1050.0 * 3e-3 * CP
     E = 18400.0 * (res["jacket.T_block"] - 300) + 1050.0 * 3e-3 * CP * (res["jacket.T"] - 300)
     # at exactly zero flow the smooth upwind switch still exchanges
     # M_FLOW_SMALL / 2 = 5e-7 kg/s with the tank: that, and only that, is lost

@@ -312,8 +312,8 @@ def bootstrap(data, fit, *, n_boot=200, seed=0):
     n = len(data)
     for b in range(n_boot):
         sub = data.subset(rng.integers(0, n, n))
-        sol = least_squares(lambda x: _residuals(sub, x), fit.params.vector,
-                            jac=lambda x: _jacobian(sub, x)[0], bounds=(lo, hi), method="trf",
+        sol = least_squares(lambda x, sub=sub: _residuals(sub, x), fit.params.vector,
+                            jac=lambda x, sub=sub: _jacobian(sub, x)[0], bounds=(lo, hi), method="trf",
                             x_scale="jac", xtol=1e-12, ftol=1e-12)
         out[b, :3] = sol.x
         out[b, 3] = np.log(np.exp(sub.log_criterion(sol.x)).mean())

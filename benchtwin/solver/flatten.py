@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 
 from ..components.component import as_equations
-from ..components.ports import Port, SignalPort
+from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
 

@@ -10,7 +10,6 @@ re-initializations are applied, and integration restarts there.
 
 import time as _clock
 
-import casadi as ca
 import numpy as np
 
 from ..errors import InputError, SimulationError

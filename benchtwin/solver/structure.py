@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..components.variables import DerivativeOf, derivative_symbol, lookup, time
+from ..components.variables import DerivativeOf, derivative_symbol, lookup
 from ..errors import StructuralError
 from .alias import find_aliases
 from .blt import Block, blt
@@ -109,7 +109,6 @@ def structure(flat):
     all_res = [e.residual for e in flat.equations]
     der_decls = _derivatives_used(all_res, decls)
     state_h = {d.of.sym.element_hash() for d in der_decls if d.order == 1}
-    unknown_h = set(decls) | {d.sym.element_hash() for d in der_decls}
 
     # -- alias elimination
     equations, aliases = find_aliases(flat.equations, set(decls), state_h,

@@ -20,7 +20,7 @@ def friction_flange(system):
         port = comp.ports.get("flange") or comp.ports.get("flange_a")
         if port is not None:
             return port, f"{port.path} (with {path})"
-    for path, comp in find_components(system, INERTIA_CLASSES):
+    for _path, comp in find_components(system, INERTIA_CLASSES):
         port = comp.ports.get("flange_a") or comp.ports.get("flange")
         if port is not None:
             return port, f"{port.path}"

@@ -27,7 +27,6 @@ firing TDC (360 deg of its own cycle) falls where the shaft expects it.
 
 import math
 
-import casadi as ca
 
 from ...components import GAS, ROTATIONAL, THERMAL, Component, der
 from ...errors import ModelDefinitionError

@@ -212,7 +212,7 @@ class NetworkSolver:
 
     def newton(self, z, p, max_iter=50, tol=1e-10):
         """Newton at fixed statuses until the step vanishes; ``(z, residual, iterations)``."""
-        for it in range(1, max_iter + 1):
+        for it in range(1, max_iter + 1):  # noqa: B007 (returned below: iterations used)
             z_new, F = self.newton_step(z, p)
             step = np.max(np.abs(z_new - z) / self.z_scale) if z.size else 0.0
             z = z_new
