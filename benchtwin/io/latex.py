@@ -78,39 +78,54 @@ def to_sympy(expr, symbol=None):
     if expr.numel() != 1:
         raise ValueError(f"to_sympy takes a scalar expression, got {expr.shape}")
     symbol = symbol or (lambda s: sp.Symbol(symbol_path(s)))
+
+    def leaf(e):
+        if e.is_symbolic():
+            return symbol(e)
+        return _number(float(e)) if e.is_constant() else None
+
+    def children(e):
+        if e.op() in (ca.OP_ADD, ca.OP_SUB):
+            # a chain of + and - becomes one sympy Add: adding term by term re-sorts
+            # the growing sum each time (quadratic; minutes for a 3000-branch node)
+            return _addends(e)
+        return [(1, e.dep(i)) for i in range(e.n_dep())]
+
+    def combine(e, kids, values):
+        op = e.op()
+        if op in (ca.OP_ADD, ca.OP_SUB):
+            vals = _merge_if_else([(sign, v) for (sign, _), v in zip(kids, values)])
+            return vals[0][1] if len(vals) == 1 and vals[0][0] == 1 else \
+                sp.Add(*[sign * _num(v) for sign, v in vals])
+        return _apply(op, values)
+
+    return _postorder(expr, leaf, children, combine)
+
+
+def _postorder(expr, leaf, children, combine):
+    """Evaluate ``expr`` bottom-up, each shared node once, without recursion.
+
+    Deep sums (a network's node balance) exceed Python's recursion limit, so the
+    walk keeps its own stack. ``leaf(e)`` gives a leaf's value or None;
+    ``children(e)`` gives ``[(tag, SX)]``; ``combine(e, children, values)`` the node's value.
+    """
     memo = {}
-    # iterative post-order walk: deep sums (a network's node balance) exceed Python's
-    # recursion limit
-    stack = [(expr, False)]
+    stack = [(expr, None)]
     while stack:
-        e, ready = stack.pop()
+        e, kids = stack.pop()
         h = e.element_hash()
         if h in memo:
             continue
-        if e.is_symbolic():
-            memo[h] = symbol(e)
+        if kids is None:
+            value = leaf(e)
+            if value is not None:
+                memo[h] = value
+                continue
+            kids = children(e)
+            stack.append((e, kids))
+            stack.extend((d, None) for _, d in kids if d.element_hash() not in memo)
             continue
-        if e.is_constant():
-            memo[h] = _number(float(e))
-            continue
-        op = e.op()
-        if op in (ca.OP_ADD, ca.OP_SUB):
-            # a chain of + and - becomes one sympy Add: adding term by term re-sorts
-            # the growing sum each time (quadratic; minutes for a 3000-branch node)
-            terms = _addends(e)
-            deps = [t for _, t in terms]
-        else:
-            deps = [e.dep(i) for i in range(e.n_dep())]
-        if not ready:
-            stack.append((e, True))
-            stack.extend((d, False) for d in deps if d.element_hash() not in memo)
-            continue
-        if op in (ca.OP_ADD, ca.OP_SUB):
-            vals = _merge_if_else([(sign, memo[t.element_hash()]) for sign, t in terms])
-            memo[h] = vals[0][1] if len(vals) == 1 and vals[0][0] == 1 else \
-                sp.Add(*[sign * _num(v) for sign, v in vals])
-        else:
-            memo[h] = _apply(op, [memo[d.element_hash()] for d in deps])
+        memo[h] = combine(e, kids, [memo[d.element_hash()] for _, d in kids])
     return memo[expr.element_hash()]
 
 
@@ -234,24 +249,9 @@ def expression_size(expr):
     >>> expression_size(y), expression_size(z)
     (3, 9)
     """
-    expr = ca.SX(expr)
-    memo = {}
-    stack = [(expr, False)]
-    while stack:
-        e, ready = stack.pop()
-        h = e.element_hash()
-        if h in memo:
-            continue
-        if e.is_symbolic() or e.is_constant():
-            memo[h] = 1
-            continue
-        deps = [e.dep(i) for i in range(e.n_dep())]
-        if not ready:
-            stack.append((e, True))
-            stack.extend((d, False) for d in deps if d.element_hash() not in memo)
-            continue
-        memo[h] = 1 + sum(memo[d.element_hash()] for d in deps)
-    return memo[expr.element_hash()]
+    return _postorder(ca.SX(expr), lambda e: 1 if e.is_symbolic() or e.is_constant() else None,
+                      lambda e: [(1, e.dep(i)) for i in range(e.n_dep())],
+                      lambda e, kids, values: 1 + sum(values))
 
 
 def _side(expr, symbol, max_size):
