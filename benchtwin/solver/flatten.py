@@ -19,6 +19,7 @@ from ..components.component import as_equations
 from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
+from .templates import equations_of
 
 
 @dataclass
@@ -100,7 +101,7 @@ def component_equations(comp):
     """The component's own equations as :class:`Equation` objects, built once."""
     cached = comp.__dict__.get("_equation_cache")
     if cached is None:
-        cached = as_equations(comp.equations(), comp.label)
+        cached = equations_of(comp)
         comp.__dict__["_equation_cache"] = cached
     return cached
 

@@ -1,0 +1,255 @@
+"""Equations of a leaf component traced once per class and replayed per instance.
+
+Building a component's equations runs its ``equations()`` in Python, and
+every CasADi operation made from Python costs 15-30 us through the
+bindings. A model of a thousand pipes repeats the same few classes a
+thousand times, so the first instance of each *signature* is traced into a
+CasADi ``Function`` of its own symbols (parameters, variables, discretes,
+port variables, ``instream()`` placeholders, derivatives and ``time``), and
+every later instance with the same signature gets its equations from one
+call of that Function on its own symbols: the expression graph is copied
+in C++, not rebuilt operation by operation.
+
+The signature is the class, the declarations (names, units, ports and
+their domains) and every plain attribute value of the instance (numbers,
+strings, flags; other objects, such as a medium, by identity). Parameter
+*values* are not part of it: equations use parameter symbols, which is
+also what lets parameters change without a rebuild.
+
+A class is traced only when replaying is safe: ``equations()`` must use no
+symbol outside the component, declare no event and set no attribute (all
+checked on the first instance; otherwise the class is built directly, as
+before). A class can opt out with ``traceable = False``;
+``BENCHTWIN_NO_TEMPLATES=1`` turns tracing off everywhere (for comparison).
+"""
+
+import os
+
+import casadi as ca
+
+from ..components.component import Equation, as_equations
+from ..components.ports import Port, SignalPort
+from ..components.variables import DerivativeOf, derivative_symbol, lookup, time
+
+ENABLED = os.environ.get("BENCHTWIN_NO_TEMPLATES", "") in ("", "0")
+
+#: signature -> _Template, or None when the class cannot be traced
+_templates = {}
+
+#: attributes of Component that are bookkeeping, not structure
+_BOOKKEEPING = frozenset((
+    "_ready", "name", "parent", "parameters", "variables", "discretes", "ports", "exposed",
+    "children", "connections", "_events", "_instreams", "_balance_checked", "_equation_cache"))
+
+
+class _Template:
+    __slots__ = ("function", "labels", "instream_keys", "derivative_keys")
+
+    def __init__(self, function, labels, instream_keys, derivative_keys):
+        self.function = function
+        self.labels = labels
+        self.instream_keys = instream_keys      # (port name, variable index) per instream
+        self.derivative_keys = derivative_keys  # (variable key, order) per derivative used
+
+
+def equations_of(comp):
+    """The leaf component's equations as :class:`Equation` objects (traced if possible)."""
+    if not ENABLED or comp.children or comp.connections \
+            or not getattr(type(comp), "traceable", True):
+        return as_equations(comp.equations(), comp.label)
+    key = _signature(comp)
+    if key is None:
+        return as_equations(comp.equations(), comp.label)
+    if key in _templates:
+        template = _templates[key]
+        if template is None:
+            return as_equations(comp.equations(), comp.label)
+        return _replay(comp, template)
+    equations, template = _trace(comp)
+    _templates[key] = template
+    return equations
+
+
+# -- signature ------------------------------------------------------------
+class _Context:
+    """Own symbols of the component being fingerprinted, found by element hash."""
+
+    def __init__(self, comp):
+        self.comp = comp
+        keys, syms = _own_symbols(comp)
+        syms = syms + [ins.sym for ins in comp._instreams.values()]
+        self.index = {s.element_hash(): i for i, s in enumerate(syms)}
+        self.syms = syms
+        self.canonical = None
+
+    def expression(self, value):
+        if value.is_constant():
+            return ("const",) + tuple(float(v) for v in ca.DM(value).nonzeros())
+        if value.is_scalar() and value.is_symbolic():
+            i = self.index.get(value.element_hash())
+            return ("sym", i) if i is not None else ("foreign", value.element_hash())
+        # an expression kept by __init__ (an area from a diameter...): its structure and
+        # constants, with own symbols put in canonical places
+        if self.canonical is None:
+            self.canonical = (ca.vertcat(*self.syms), _canonical(len(self.syms)))
+        own, canon = self.canonical
+        return ("expr", value.shape, ca.substitute(value, own, canon).serialize())
+
+
+_CANONICAL = [ca.SX(0, 1)]
+
+
+def _canonical(n):
+    if _CANONICAL[0].numel() < n:
+        _CANONICAL[0] = ca.SX.sym("canonical", max(n, 2 * _CANONICAL[0].numel()))
+    return _CANONICAL[0][:n]
+
+
+def _fingerprint(value, ctx, depth=0):
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, ca.SX):
+        return ctx.expression(value)
+    if isinstance(value, (Port, SignalPort)):
+        return ("port", value.name) if value.owner is ctx.comp else ("id", id(value))
+    if isinstance(value, (tuple, list)) and depth < 2 and len(value) <= 16:
+        return (type(value).__name__,) + tuple(_fingerprint(v, ctx, depth + 1) for v in value)
+    if isinstance(value, dict) and depth < 2 and len(value) <= 16:
+        try:
+            items = sorted(value.items())
+        except TypeError:
+            return ("id", id(value))
+        return ("dict",) + tuple((k, _fingerprint(v, ctx, depth + 1)) for k, v in items)
+    return ("id", id(value))
+
+
+def _signature(comp):
+    ctx = _Context(comp)
+    try:
+        attrs = tuple((k, _fingerprint(v, ctx)) for k, v in sorted(comp.__dict__.items())
+                      if k not in _BOOKKEEPING)
+        decls = (tuple((n, d.unit) for n, d in comp.parameters.items()),
+                 tuple(comp.variables), tuple(comp.discretes),
+                 tuple((n, getattr(p.domain, "name", None), getattr(p, "direction", None))
+                       for n, p in comp.ports.items()),
+                 len(comp._events), tuple(_instream_keys(comp)))
+        key = (type(comp), decls, attrs)
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
+# -- tracing and replay -----------------------------------------------------
+def _own_symbols(comp):
+    """(keys, symbols) of the component's declarations, in a canonical order."""
+    keys, syms = [], []
+    for n, d in comp.parameters.items():
+        keys.append(("p", n))
+        syms.append(d.sym)
+    for n, d in comp.variables.items():
+        keys.append(("v", n))
+        syms.append(d.sym)
+    for n, d in comp.discretes.items():
+        keys.append(("d", n))
+        syms.append(d.sym)
+    for n, p in comp.ports.items():
+        for i, v in enumerate(p.variables):
+            keys.append(("port", n, i))
+            syms.append(v.sym)
+    return keys, syms
+
+
+def _instream_keys(comp):
+    out = []
+    for ins in comp._instreams.values():
+        port = ins.of.port
+        out.append((port.name, port.variables.index(ins.of)))
+    return out
+
+
+def _declaration(comp, key):
+    kind = key[0]
+    if kind == "p":
+        return comp.parameters[key[1]]
+    if kind == "v":
+        return comp.variables[key[1]]
+    if kind == "d":
+        return comp.discretes[key[1]]
+    return comp.ports[key[1]].variables[key[2]]
+
+
+def _derivative_entries(comp, keys):
+    """(key, order, symbol) of every derivative symbol created on own variables."""
+    out = []
+    for key in keys:
+        if key[0] not in ("v", "port"):
+            continue
+        decl, order = _declaration(comp, key), 0
+        while decl.der_sym is not None:
+            order += 1
+            decl = lookup(decl.der_sym)
+            out.append((key, order, decl.sym))
+    return out
+
+
+def _trace(comp):
+    """Build the equations directly; return them and the template (or None)."""
+    before_attrs = dict(comp.__dict__)
+    n_events = len(comp._events)
+    n_instreams = len(comp._instreams)
+    equations = as_equations(comp.equations(), comp.label)
+    after = {k: v for k, v in comp.__dict__.items() if k != "_equation_cache"}
+    changed = set(after) ^ set(before_attrs) or any(
+        after[k] is not before_attrs[k] for k in after if k in before_attrs)
+    if changed or len(comp._events) != n_events or not equations:
+        return equations, None
+    keys, syms = _own_symbols(comp)
+    new_instreams = list(comp._instreams.values())[n_instreams:]
+    instream_keys = _instream_keys(comp)[n_instreams:]
+    syms += [ins.sym for ins in comp._instreams.values()]
+    derivatives = _derivative_entries(comp, keys)
+    syms += [s for _, _, s in derivatives]
+    syms.append(time)
+    residuals = ca.vertcat(*[e.residual for e in equations])
+    inputs = ca.vertcat(*syms)
+    if not _uses_only(residuals, inputs):
+        return equations, None
+    del new_instreams  # replay re-creates them from instream_keys
+    function = ca.Function("template", [inputs], [residuals])
+    labels = [e.label for e in equations]
+    return equations, _Template(function, labels, instream_keys,
+                                [(k, order) for k, order, _ in derivatives])
+
+
+def _uses_only(expr, inputs):
+    allowed = {s.element_hash() for s in ca.vertsplit(inputs)}
+    return all(s.element_hash() in allowed for s in ca.symvar(expr))
+
+
+def _replay(comp, template):
+    for port_name, index in template.instream_keys:
+        comp.instream(comp.ports[port_name].variables[index].sym)
+    keys, syms = _own_symbols(comp)
+    syms += [ins.sym for ins in comp._instreams.values()]
+    for key, order in template.derivative_keys:
+        decl = _declaration(comp, key)
+        for _ in range(order):
+            sym = derivative_symbol(decl)
+            decl = lookup(sym)
+        syms.append(decl.sym)
+    syms.append(time)
+    residuals = ca.vertsplit(template.function(ca.vertcat(*syms)))
+    out = []
+    for r, label in zip(residuals, template.labels):
+        e = Equation.__new__(Equation)
+        e.residual = e.lhs = r
+        e.rhs = _ZERO
+        e.label = label
+        out.append(e)
+    return out
+
+
+_ZERO = ca.SX(0)
+
+__all__ = ["equations_of", "DerivativeOf"]

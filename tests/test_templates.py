@@ -1,0 +1,138 @@
+"""Equations replayed from a traced template equal the ones built directly."""
+
+import importlib
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from benchtwin import HYDRAULIC, THERMAL, Component, der
+from benchtwin.solver import flatten
+
+templates = sys.modules["benchtwin.solver.templates"]
+
+
+def _residual_function(system):
+    """Residuals of the flat model as a Function of its symbols, ordered by path."""
+    flat = flatten(system)
+    decls = flat.variables + flat.parameters + flat.discretes
+    syms = [d.sym for d in decls]
+    ders = [d.der_sym for d in flat.variables if d.der_sym is not None]
+    inputs = [u.sym for u in flat.inputs]
+    order = sorted(range(len(flat.equations)),
+                   key=lambda i: (flat.equations[i].origin, flat.equations[i].label, i))
+    res = ca.vertcat(*[flat.equations[i].residual for i in order])
+    return ca.Function("r", [ca.vertcat(*syms, *ders, *inputs)], [res]), res.numel()
+
+
+def _evaluate(build, monkeypatch, traced):
+    monkeypatch.setattr(templates, "ENABLED", traced)
+    monkeypatch.setattr(templates, "_templates", {})
+    f, n = _residual_function(build())
+    rng = np.random.default_rng(3)
+    x = 1.0 + rng.random(f.size1_in(0))  # positive: logs and square roots stay real
+    return n, np.array(f(x)).ravel()
+
+
+@pytest.mark.parametrize("example", ["cooling_loop", "parallel_cooling", "engine_cooling",
+                                     "engine_step_loading", "pump_dropout"])
+def test_traced_equations_equal_direct_ones(example, monkeypatch):
+    module = importlib.import_module(f"examples.{example}")
+    n_direct, direct = _evaluate(module.build, monkeypatch, False)
+    n_traced, traced = _evaluate(module.build, monkeypatch, True)
+    assert n_direct == n_traced
+    assert np.allclose(direct, traced, rtol=1e-12, atol=1e-12, equal_nan=True)
+
+
+def test_library_classes_are_traced_and_replayed(monkeypatch):
+    monkeypatch.setattr(templates, "_templates", {})
+    calls = {"replayed": 0}
+    real = templates._replay
+
+    def counting(comp, template):
+        calls["replayed"] += 1
+        return real(comp, template)
+
+    monkeypatch.setattr(templates, "_replay", counting)
+    sys.path.insert(0, "benchmarks")
+    try:
+        import ladder
+    finally:
+        sys.path.remove("benchmarks")
+    ladder.cooling_ladder(20)
+    # 20 segments, 20 + 20 hoses, 20 radiators: all but the first of each class replayed
+    assert calls["replayed"] >= 4 * 19
+
+
+class Gain(Component):
+    """y = k x with k a per-instance constant kept as a CasADi expression."""
+
+    def __init__(self, name, k):
+        super().__init__(name)
+        self.x = self.variable("x")
+        self.y = self.variable("y")
+        self.k = ca.SX(k)
+
+    def equations(self):
+        return [self.x == 1.0, self.y == self.k * self.x]
+
+
+class Follower(Component):
+    """Uses a symbol of another component: cannot be replayed."""
+
+    def __init__(self, name, leader_x):
+        super().__init__(name)
+        self.leader_x = leader_x
+        self.y = self.variable("y")
+
+    def equations(self):
+        return [self.y == 2 * self.leader_x]
+
+
+class Tank(Component):
+    """Declares its event inside equations(): traced directly every time."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.port = self.port("port", THERMAL)
+        self.T = self.variable("T", start=300.0)
+
+    def equations(self):
+        self.event(self.T - 310.0)
+        return [der(self.T) == self.port.Q_flow / 100.0, self.port.T == self.T]
+
+
+def test_per_instance_constants_change_the_signature():
+    a, b = Gain("a", 2.0), Gain("b", 3.0)
+    assert templates._signature(a) != templates._signature(b)
+    assert templates._signature(a) == templates._signature(Gain("c", 2.0))
+    ea, eb = templates.equations_of(a), templates.equations_of(b)
+    assert float(ca.substitute(eb[1].residual, ca.vertcat(b.x, b.y), ca.DM([1, 3]))) == 0.0
+    assert float(ca.substitute(ea[1].residual, ca.vertcat(a.x, a.y), ca.DM([1, 2]))) == 0.0
+
+
+def test_foreign_symbols_and_events_are_not_replayed(monkeypatch):
+    monkeypatch.setattr(templates, "_templates", {})
+    s = Component("s")
+    s.lead = Gain("lead", 1.0)
+    s.f1 = Follower("f1", s.lead.x)
+    s.f2 = Follower("f2", s.lead.x)
+    for comp in (s.f1, s.f2):
+        (e,) = templates.equations_of(comp)
+        assert ca.depends_on(e.residual, s.lead.x)
+    t1, t2 = Tank("t1"), Tank("t2")
+    templates.equations_of(t1)
+    templates.equations_of(t2)
+    assert len(t2._events) == 1 and len(t1._events) == 1
+    assert templates._templates[templates._signature(Tank("t3"))] is None
+
+
+def test_hydraulic_ports_keep_their_identity():
+    from tests.models import QuadraticPipe
+    p1, p2 = QuadraticPipe("p1", K=1.0), QuadraticPipe("p2", K=5.0)
+    e1, e2 = templates.equations_of(p1), templates.equations_of(p2)
+    assert len(e1) == len(e2) == 3
+    assert ca.depends_on(e2[2].residual, p2.port_a.p)
+    assert not ca.depends_on(e2[2].residual, p1.port_a.p)
+    assert HYDRAULIC.name == "hydraulic"
