@@ -27,9 +27,10 @@ from .variables import Discrete, InStream, Parameter, Variable, lookup
 class Equation:
     """A residual ``lhs - rhs = 0`` with an optional label for reports."""
 
-    __slots__ = ("residual", "label", "lhs", "rhs")
+    __slots__ = ("residual", "label", "lhs", "rhs", "alias")
 
     def __init__(self, lhs, rhs=0, label=None):
+        self.alias = None  # unknown whether it is ``a = +-b`` (see solver.alias)
         self.lhs = lhs if isinstance(lhs, ca.SX) else ca.SX(lhs)
         self.rhs = rhs if isinstance(rhs, ca.SX) else ca.SX(rhs)
         self.residual = self.lhs - self.rhs if not (isinstance(rhs, (int, float)) and rhs == 0) \

@@ -56,7 +56,12 @@ def find_aliases(equations, unknown_hashes, state_hashes, decl_of, der_of):
     sym_of = {}
     keep = []
     for e in equations:
-        pair = _alias_pair(e.residual, unknown_hashes)
+        hint = getattr(e, "alias", None)
+        if hint is False:
+            keep.append(e)
+            continue
+        pair = _alias_pair(e.residual, unknown_hashes) if hint is None \
+            else _hinted_pair(hint, unknown_hashes)
         if pair is None:
             keep.append(e)
             continue
@@ -86,6 +91,15 @@ def _rank(h, state_hashes, decl_of):
     is_port_flow = getattr(d, "is_flow", False)
     return (0 if h in state_hashes else 1, 1 if is_port_flow else 0,
             (d.path or "").count("."), len(d.path or ""))
+
+
+def _hinted_pair(hint, unknown_hashes):
+    """The pair of a residual already known to read ``a = rel * b`` (from flatten)."""
+    a, b, rel = hint
+    ha, hb = a.element_hash(), b.element_hash()
+    if ha == hb or ha not in unknown_hashes or hb not in unknown_hashes:
+        return None
+    return (a, ha), (b, hb), rel
 
 
 def _alias_pair(res, unknown_hashes):

@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
-from ..components.component import as_equations
 from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
@@ -30,6 +29,9 @@ class FlatEquation:
     origin: str          # component path or 'connection'
     label: str = ""      # what the equation says ('energy balance', 'p equal' ...)
     kind: str = "component"  # 'component', 'connection', 'default', 'derived'
+    #: ``(a, b, rel)`` when known to read ``a = rel * b``, False when known not to,
+    #: None when alias elimination must look (see ``solver.alias``)
+    alias: object = None
 
     def describe(self):
         lab = f" ({self.label})" if self.label else ""
@@ -135,7 +137,8 @@ def flatten(root, interface=None):
             all_ports.append(port)
         origin = comp.label
         for e in component_equations(comp):
-            equations.append(FlatEquation(e.residual, origin, e.label or "", "component"))
+            equations.append(FlatEquation(e.residual, origin, e.label or "", "component",
+                                          e.alias))
         for ev in comp.events():
             events.append(FlatEvent(ca.SX(ev.condition), ev.direction, dict(ev.update),
                                     dict(ev.reinit), origin, ev.label or ""))
@@ -224,15 +227,16 @@ def _physical_equations(cs, equations):
     pot0 = ports[0].potential_var
     for p in ports[1:]:
         equations.append(FlatEquation(p.potential_var.sym - pot0.sym, name,
-                                      f"{pot0.name.split('.')[-1]} equal", "connection"))
+                                      f"{pot0.name.split('.')[-1]} equal", "connection",
+                                      (p.potential_var.sym, pot0.sym, 1.0)))
     if cs.open:
         return
-    total = ca.SX(0)
-    for p in ports:
-        total += p.flow_var.sym
+    total = ca.sum1(ca.vertcat(*[p.flow_var.sym for p in ports]))
     kind = "connection" if len(ports) > 1 else "default"
     label = "flows sum to zero" if len(ports) > 1 else "unconnected port: no flow"
-    equations.append(FlatEquation(total, name if len(ports) > 1 else ports[0].path, label, kind))
+    alias = (ports[0].flow_var.sym, ports[1].flow_var.sym, -1.0) if len(ports) == 2 else False
+    equations.append(FlatEquation(total, name if len(ports) > 1 else ports[0].path, label, kind,
+                                  alias))
 
 
 def _signal_equations(cs, equations, interface):
@@ -242,21 +246,24 @@ def _signal_equations(cs, equations, interface):
         src = outs[0]
         for p in cs.ports:
             if p is not src:
-                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection"))
+                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection",
+                                              (p.var.sym, src.var.sym, 1.0)))
         return []
     opened = [p for p in cs.ports if p in interface]
     if opened:
         src = opened[0]
         for p in cs.ports:
             if p is not src:
-                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection"))
+                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection",
+                                              (p.var.sym, src.var.sym, 1.0)))
         return []
     # an input nobody drives: an external input of the system
     best = min(cs.ports, key=lambda p: (p.path.count("."), p.path))
     v = best.var
     u = ExternalInput(best.path, ca.SX.sym("u:" + best.path), v.unit, v.start, cs.ports)
     for p in cs.ports:
-        equations.append(FlatEquation(p.var.sym - u.sym, best.path, "external input", "connection"))
+        equations.append(FlatEquation(p.var.sym - u.sym, best.path, "external input",
+                                      "connection", False))
     return [u]
 
 
@@ -290,7 +297,8 @@ def _mixing(cs, port, k, cache):
             num, den = _weighted_sums(cs.ports, k, port.flow_var.nominal)
             cache[key] = v
             cache.setdefault("_new", []).append(
-                (v, FlatEquation(den * v.sym - num, _set_name(cs), "stream mixing", "connection")))
+                (v, FlatEquation(den * v.sym - num, _set_name(cs), "stream mixing", "connection",
+                                 False)))
         return cache[key].sym
     num, den = _weighted_sums(others, k, port.flow_var.nominal)
     return num / den
@@ -298,11 +306,24 @@ def _mixing(cs, port, k, cache):
 
 def _weighted_sums(ports, k, nominal):
     """(sum w h, sum w) over ``ports``, w the smooth inflow into the node."""
-    eps = 1e-6 * nominal
-    num, den = ca.SX(0), ca.SX(0)
-    for p in ports:
-        m = p.flow_var.sym
-        w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
-        num += w * p.stream_vars[k].sym
-        den += w
+    f = _weighting_function(len(ports))
+    num, den = f(ca.vertcat(*[p.flow_var.sym for p in ports]),
+                 ca.vertcat(*[p.stream_vars[k].sym for p in ports]), 1e-6 * nominal)
     return num, den
+
+
+_WEIGHTING = {}
+
+
+def _weighting_function(n):
+    """CasADi Function of (m_flow[n], h[n], eps) -> (sum w h, sum w), built once per n.
+
+    One call per port on symbols copies the expression in C++, where n
+    Python-level operations per port would cost far more.
+    """
+    if n not in _WEIGHTING:
+        m, h, eps = ca.SX.sym("m", n), ca.SX.sym("h", n), ca.SX.sym("eps")
+        w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
+        _WEIGHTING[n] = ca.Function("stream_weights", [m, h, eps],
+                                    [ca.dot(w, h), ca.sum1(w)])
+    return _WEIGHTING[n]

@@ -115,26 +115,29 @@ def structure(flat):
                                       lambda h: decls[h], {})
     stats["aliases"] = len(aliases)
     if aliases:
-        old, new = [], []
+        old, canons, signs = [], [], []
         for h, (canon, sign) in aliases.items():
-            old.append(decls[h].sym)
-            new.append(sign * canon)
             d = decls[h]
+            old.append(d.sym)
+            canons.append(canon)
+            signs.append(sign)
             if d.der_sym is not None:
-                cd = lookup(canon)
                 old.append(d.der_sym)
-                new.append(sign * derivative_symbol(cd))
-        res = ca.substitute([e.residual for e in equations], [ca.vertcat(*old)],
-                            [ca.vertcat(*new)]) if equations else []
+                canons.append(derivative_symbol(lookup(canon)))
+                signs.append(sign)
+        # one vector product instead of one Python-level CasADi operation per alias
+        old_vec = ca.vertcat(*old)
+        new_vec = ca.vertcat(*canons) * ca.DM(signs)
+        res = ca.substitute([e.residual for e in equations], [old_vec], [new_vec]) \
+            if equations else []
         equations = [FlatEquation(r, e.origin, e.label, e.kind) for e, r in zip(equations, res)]
-        alias_sub = (ca.vertcat(*old), ca.vertcat(*new))
+        alias_sub = (old_vec, new_vec)
     else:
         alias_sub = None
 
     remaining = [v for h, v in decls.items() if h not in aliases]
     res = [e.residual for e in equations]
-    der_decls = _derivatives_used(res, decls)
-    _check_well_posed(equations, remaining, der_decls, flat)
+    der_decls = _derivatives_used(res, {v.sym.element_hash(): v for v in remaining})
 
     # -- matching with states known: unknowns are der(states) and algebraics
     state_h = {d.of.sym.element_hash() for d in der_decls}
@@ -143,6 +146,10 @@ def structure(flat):
     unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
     rows = incidence(res, unknowns)
     matching = maximum_matching(rows, len(unknowns))
+    if len(matching) < len(res) or len(res) != len(unknowns):
+        # a perfect matching here implies one with der(x) counted as x, so the
+        # well-posedness check (and its diagnosis) only runs when this one fails
+        _check_well_posed(equations, remaining, der_decls, flat)
     dummies = []
     if len(matching) < len(res):
         from .pantelides import reduce_index  # index > 1
@@ -430,9 +437,9 @@ def _scalar_solutions(blocks, rows, res, unknowns, param_h):
         not_const = set(ca.jacobian_sparsity(a, ca.vertcat(*syms)).get_triplet()[0]) \
             if syms else set()
         sol = ca.vertsplit(-ca.substitute(fs, vs, ca.SX.zeros(vs.numel())) / a)
-        a_split = ca.vertsplit(a)
+        pivot_nonzero = set(ca.sparsify(a).sparsity().row())  # constant zeros dropped
         for k, (i, j) in enumerate(members):
-            if k in nonlinear or k in not_param or a_split[k].is_zero():
+            if k in nonlinear or k in not_param or k not in pivot_nonzero:
                 continue
             out[(i, j)] = (([unknowns[j]], [sol[k]]), "parameter" if k in not_const else "constant")
     return out
@@ -462,13 +469,22 @@ def _only_parameters(expr, param_hashes):
 
 
 def _derivatives_used(residuals, decls):
-    if not residuals:
+    """Derivative declarations (der(x), der2(x)...) of ``decls`` the residuals use.
+
+    Candidates come from the declarations (a derivative symbol exists once
+    ``der()`` was taken); one sparsity pattern tells which are used, instead
+    of looking up every symbol of every residual.
+    """
+    candidates = []
+    for v in decls.values():
+        d = v
+        while d.der_sym is not None:
+            d = lookup(d.der_sym)
+            candidates.append(d)
+    if not residuals or not candidates:
         return []
-    out = []
-    for s in ca.symvar(ca.vertcat(*residuals)):
-        d = lookup(s)
-        if isinstance(d, DerivativeOf):
-            out.append(d)
+    sp = ca.jacobian_sparsity(ca.vertcat(*residuals), ca.vertcat(*[d.sym for d in candidates]))
+    out = [candidates[k] for k in sorted(set(sp.get_col()))]
     out.sort(key=lambda d: (d.order, d.of.path or ""))
     return out
 

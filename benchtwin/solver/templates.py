@@ -43,11 +43,12 @@ _BOOKKEEPING = frozenset((
 
 
 class _Template:
-    __slots__ = ("function", "labels", "instream_keys", "derivative_keys")
+    __slots__ = ("function", "labels", "instream_keys", "derivative_keys", "aliases")
 
-    def __init__(self, function, labels, instream_keys, derivative_keys):
+    def __init__(self, function, labels, instream_keys, derivative_keys, aliases):
         self.function = function
         self.labels = labels
+        self.aliases = aliases  # per equation: (input i, input j, rel), False or None
         self.instream_keys = instream_keys      # (port name, variable index) per instream
         self.derivative_keys = derivative_keys  # (variable key, order) per derivative used
 
@@ -218,8 +219,35 @@ def _trace(comp):
     del new_instreams  # replay re-creates them from instream_keys
     function = ca.Function("template", [inputs], [residuals])
     labels = [e.label for e in equations]
+    aliases = _alias_forms(equations, syms, n_unknowns=len(keys))
+    for e, form in zip(equations, aliases):
+        e.alias = None if form is None else (False if form is False else
+                                            (syms[form[0]], syms[form[1]], form[2]))
     return equations, _Template(function, labels, instream_keys,
-                                [(k, order) for k, order, _ in derivatives])
+                                [(k, order) for k, order, _ in derivatives], aliases)
+
+
+def _alias_forms(equations, syms, n_unknowns):
+    """Per equation: ``(i, j, rel)`` if it reads ``sym_i = rel * sym_j`` with both own
+    declarations, None if it might become one once ``instream()`` is replaced (or
+    cannot be told here), False if it never is one."""
+    index = {s.element_hash(): k for k, s in enumerate(syms)}
+    out = []
+    for e in equations:
+        r = e.residual
+        if not (r.is_op(ca.OP_SUB) or r.is_op(ca.OP_ADD)):
+            out.append(False)
+            continue
+        a, b = r.dep(0), r.dep(1)
+        if not (a.is_symbolic() and b.is_symbolic()):
+            out.append(False)
+            continue
+        i, j = index.get(a.element_hash()), index.get(b.element_hash())
+        if i is None or j is None or i >= n_unknowns or j >= n_unknowns:
+            out.append(None)  # an instream placeholder, a derivative: let alias look
+            continue
+        out.append((i, j, 1.0 if r.is_op(ca.OP_SUB) else -1.0))
+    return out
 
 
 def _uses_only(expr, inputs):
@@ -241,11 +269,12 @@ def _replay(comp, template):
     syms.append(time)
     residuals = ca.vertsplit(template.function(ca.vertcat(*syms)))
     out = []
-    for r, label in zip(residuals, template.labels):
+    for r, label, form in zip(residuals, template.labels, template.aliases):
         e = Equation.__new__(Equation)
         e.residual = e.lhs = r
         e.rhs = _ZERO
         e.label = label
+        e.alias = form if not form else (syms[form[0]], syms[form[1]], form[2])
         out.append(e)
     return out
 
