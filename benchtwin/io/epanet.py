@@ -17,6 +17,7 @@ constant-power pumps, its flow-unit factors), see
 """
 
 import json
+import math
 import os
 import re
 import time as _clock
@@ -24,9 +25,9 @@ from dataclasses import dataclass, field
 
 from ..components import Component, connect
 from ..errors import DataFileError, ModelDefinitionError
-from ..library.hydraulic import (ACTIVE, CLOSED, FCV, GPV, OPEN, PBV, PRV, PSV, TCV, Fluid,
-                                 Junction, PiecewiseCurve, Pipe, PowerCurve, Pump, Reservoir,
-                                 Tank)
+from ..library.hydraulic import (ACTIVE, CLOSED, FCV, GPV, OPEN, PBV, PRV, PSV, TCV, Emitter,
+                                 Fluid, Junction, PiecewiseCurve, Pipe, PowerCurve, Pump,
+                                 Reservoir, Tank)
 from ..library.hydraulic.network_solver import NetworkLink, NetworkSolver
 from ..solver import CompiledSystem, flatten, structure
 from .epanet_parser import PipeData, PumpData, read_inp
@@ -47,6 +48,7 @@ class EpanetNetwork(Component):
         self.nodes = {}
         self.links = {}
         self.link_ends = {}
+        self.emitters = {}
 
 
 @dataclass
@@ -58,6 +60,7 @@ class EpanetModel:
     t: float
     pressure_controls: list = field(default_factory=list)
     applied_controls: list = field(default_factory=list)
+    first_flows: dict = field(default_factory=dict)
 
 
 def _names(ids, prefix):
@@ -100,6 +103,11 @@ def build_network(inp, t=0.0):
         net.nodes[j.id] = net.add(Junction(node_names[j.id], z=j.elevation, demand=demand,
                                            fluid=fluid))
         z_of[j.id] = j.elevation
+    gamma = inp.options["EMITTER EXPONENT"]
+    for jid, (coeff, _) in inp.emitters.items():
+        em = Emitter(_names([jid], "e_")[jid], coefficient=coeff, exponent=gamma, fluid=fluid)
+        net.emitters[jid] = net.add(em)
+        connect(em.port, net.nodes[jid].port)
     for r in inp.reservoirs.values():
         head = r.head * inp.pattern_value(r.pattern, t)
         net.nodes[r.id] = net.add(Reservoir(node_names[r.id], head=head, z=r.head, fluid=fluid))
@@ -111,6 +119,7 @@ def build_network(inp, t=0.0):
                                        fluid=fluid))
         z_of[k.id] = k.elevation
     links = _links_at(inp, t)
+    first = {lid: first_flow(inp, rec) for lid, rec in links.items()}
     applied = _apply_time_controls(inp, links, t)
     pressure_controls = [c for c in inp.controls if c.kind == "node" and c.node in inp.junctions]
     for lid, rec in links.items():
@@ -119,7 +128,30 @@ def build_network(inp, t=0.0):
         net.link_ends[lid] = (rec.node1, rec.node2)
         connect(comp.port_a, net.nodes[rec.node1].port)
         connect(comp.port_b, net.nodes[rec.node2].port)
-    return EpanetModel(net, inp, t, pressure_controls, applied)
+        if isinstance(comp, Pump) and comp.power is not None and first[lid] <= QZERO \
+                and rec.status != "CLOSED":
+            first[lid] = CFS_1  # EPANET's resetpumpflow: a constant-power pump reopened
+    return EpanetModel(net, inp, t, pressure_controls, applied, first)
+
+
+#: m3/s: EPANET's flow of a closed link (1e-6 cfs) and a constant-power pump's first (1 cfs)
+QZERO, CFS_1 = 1e-6 * FT ** 3, FT ** 3
+
+
+def first_flow(inp, rec):
+    """EPANET's first flow in a link (m3/s), before the controls at t act.
+
+    1e-6 cfs in a closed link, speed times the design flow in a pump
+    (1 cfs for a constant-power one), 1 ft/s elsewhere
+    (``hydraul.c:initlinkflow``; controls act after it, so a link a control
+    closes at t = 0 starts with its open flow).
+    """
+    if rec.status == "CLOSED" or (isinstance(rec, PumpData) and rec.speed <= 0):
+        return QZERO
+    if isinstance(rec, PumpData):
+        q0 = CFS_1 if rec.power is not None else pump_curve(inp, rec).design_flow
+        return rec.speed * q0
+    return FT * math.pi * rec.diameter ** 2 / 4.0
 
 
 def _links_at(inp, t):
@@ -240,6 +272,11 @@ class SteadyResult:
     def to_json(self):
         return {"heads": self.heads, "flows": self.flows}
 
+    @property
+    def emitter_flows(self):
+        """Outflow (m3/s) of each junction's emitter, by junction ID."""
+        return self.solution.emitter_flows
+
 
 def compile_network(model):
     """benchtwin's pipeline on the built network: flatten -> structure -> compile."""
@@ -264,9 +301,16 @@ def solve_steady(inp, t=0.0):
     clock.append(_clock.perf_counter())
     net = model.system
     links = [NetworkLink(lid, comp, *net.link_ends[lid]) for lid, comp in net.links.items()]
-    solver = NetworkSolver(csys, net.nodes, links, HTOL, QTOL)
+    solver = NetworkSolver(csys, net.nodes, links, HTOL, QTOL, emitters=list(net.emitters.items()))
     rules = _pressure_switch(model, solver) if model.pressure_controls else None
-    sol = solver.solve(extra_rules=rules)
+    opts = inp.options
+    q = [model.first_flows[lid] for lid in net.links] + \
+        [em.variables["m_flow"].start / em.fluid.rho for em in net.emitters.values()]
+    sol = solver.solve(q=q, extra_rules=rules,
+                       accuracy=min(max(opts.get("ACCURACY", 1e-3), 1e-5), 0.1),
+                       check_freq=int(opts.get("CHECKFREQ", 2)),
+                       max_check=int(opts.get("MAXCHECK", 10)),
+                       damp_limit=opts.get("DAMPLIMIT", 0.0))
     clock.append(_clock.perf_counter())
     names = ("read", "build", "compile", "solve")
     timings = {n: b - a for n, a, b in zip(names, clock, clock[1:])}

@@ -292,7 +292,8 @@ def _options(net, lines):
     rd = _Reader(net.path, "OPTIONS")
     opts = {"UNITS": "GPM", "HEADLOSS": "H-W", "PRESSURE": None, "PATTERN": "1",
             "DEMAND MULTIPLIER": 1.0, "SPECIFIC GRAVITY": 1.0, "VISCOSITY": None,
-            "DEMAND MODEL": "DDA"}
+            "DEMAND MODEL": "DDA", "EMITTER EXPONENT": 0.5, "ACCURACY": 0.001,
+            "CHECKFREQ": 2, "MAXCHECK": 10, "DAMPLIMIT": 0.0}
     for ln in lines:
         words = [w.upper() for w in ln.fields]
         key = _option_key(words)
@@ -331,7 +332,9 @@ def _options(net, lines):
         elif key == "PATTERN":
             opts[key] = args[0]
         elif key in OPTION_VALUES and key not in ("EMITTER BACKFLOW", "BACKFLOW ALLOWED"):
-            opts[key] = rd.number(ln, nkey, key.lower(), low=0.0)
+            # EPANET (input3.c:optionvalue): the emitter exponent, like most values, > 0
+            opts[key] = rd.number(ln, nkey, key.lower(), low=0.0,
+                                  strict=key == "EMITTER EXPONENT")
         else:
             opts[key] = " ".join(args)
     net.options = opts
@@ -643,14 +646,21 @@ def _demands(net, lines):
 
 
 def _emitters(net, lines):
-    rd = _Reader(net.path, "EMITTERS")
+    """Emitter coefficients, to SI: ``C`` in m3/s per (m of pressure head)^gamma.
+
+    A file gives ``q = C p^gamma`` in its flow and pressure units, so
+    ``C_SI = C * flow / pressure^gamma`` with the units' factors to m3/s and m.
+    """
+    rd, u = _Reader(net.path, "EMITTERS"), net.units
+    gamma = net.options["EMITTER EXPONENT"]
     for ln in lines:
         rd.need(ln, 2, "junction coefficient")
         if ln.fields[0] not in net.junctions:
-            raise rd.error(ln, f"emitter at unknown junction {ln.fields[0]!r}")
+            raise rd.error(ln, f"emitter at unknown junction {ln.fields[0]!r}",
+                           hint="emitters sit on junctions defined in [JUNCTIONS]")
         coeff = rd.number(ln, 1, "emitter coefficient", low=0.0)
-        if coeff > 0:
-            net.emitters[ln.fields[0]] = (coeff, ln.number)
+        if coeff > 0:  # EPANET: a zero coefficient is no emitter
+            net.emitters[ln.fields[0]] = (coeff * u.flow / u.pressure ** gamma, ln.number)
 
 
 def _status(net, lines):
@@ -740,7 +750,7 @@ def _controls(net, lines):
 
 
 def _check(net):
-    """Cross-section checks: curves of pumps and GPVs, a fixed-head node, emitters."""
+    """Cross-section checks: curves of pumps and GPVs, a fixed-head node, demand model."""
     path = net.path
     if not net.reservoirs and not net.tanks:
         raise DataFileError("the network has no reservoir or tank, so no head is fixed",
@@ -754,7 +764,3 @@ def _check(net):
     if net.options.get("DEMAND MODEL") == "PDA":
         raise DataFileError("pressure-driven demands (DEMAND MODEL PDA) are not supported",
                             path=path, hint="use DEMAND MODEL DDA")
-    if net.emitters:
-        jid, (_, line) = next(iter(net.emitters.items()))
-        raise DataFileError(f"emitters are not supported yet (junction {jid})", path=path,
-                            line=line, hint="remove the [EMITTERS] entries")

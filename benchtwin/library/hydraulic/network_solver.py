@@ -1,31 +1,41 @@
-"""Steady state of a water network: sparse Newton with status iterations.
+"""Steady state of a water network: EPANET's gradient trials, then Newton on the model.
 
 The system handed over is the one benchtwin's pipeline built (flatten ->
 structure -> compile): node balances and link laws in the node pressures
-and link flows, with every link status a discrete parameter. Solving it is
-the global gradient algorithm of Todini and Pilati (1988), which is
-Newton's method on that system (CasADi evaluates the residual and its
-sparse Jacobian, SuperLU factors it), with EPANET's status rules on
-EPANET's schedule (``hydsolver.c``):
+and link flows, with every link status a discrete parameter. Its steady
+state is found in two stages:
 
-* after every Newton step the control valves (PRV, PSV, PBV) apply their
-  ``next_status`` rule to the current heads and flows;
-* every second step up to the tenth, and whenever the relative flow
-  change ``sum |dQ| / sum |Q|`` falls below the accuracy, the other links
-  do too (check valves, pumps asked for more than their shutoff head,
-  FCVs, links that would fill a full or drain an empty tank), and so do
-  caller rules (EPANET's pressure controls);
-* converged with no status change, Newton polishes the solution to
-  machine precision and every rule is checked once more.
+1. EPANET's path. Which statuses the network settles on can depend on
+   the path where two sets are both consistent (a PRV that, once closed,
+   stays closed; a constant-power pump on its blocked or its free
+   branch). So the status iterations take EPANET 2.2's trial steps
+   (:class:`~benchtwin.library.hydraulic.gradient.GradientIteration`: the
+   gradient method in node heads and link flows from the parts' own laws,
+   with EPANET's lagged flows through active PRVs/PSVs, closed links as
+   its 1e8 ft/cfs resistance, halved constant-power pump flows, emitters
+   as links to fixed heads) from EPANET's first flows, on EPANET's
+   schedule (``hydsolver.c:hydsolve``):
 
-Following EPANET's path matters where two sets of statuses are both
-consistent (a valve that, once closed, stays closed): the same steps from
-the same first guess (flows at 1 ft/s) reach the same one.
+   * after every trial the PRVs and PSVs apply their ``next_status`` rule
+     (with DAMPLIMIT > 0 only once the relative flow change is below it,
+     and flows are then relaxed by 0.6); PBVs pick their law as EPANET's
+     ``pbvcoeff`` does, which is no status change;
+   * every ``check_freq`` trials up to ``max_check``, and whenever the
+     relative flow change ``sum |dQ| / sum |Q|`` falls below the accuracy,
+     the other links do too (check valves, pumps asked for more than
+     their shutoff head, FCVs, links that would fill a full or drain an
+     empty tank), and so do caller rules (EPANET's pressure controls);
+
+2. Newton on the compiled system at those statuses (CasADi residual and
+   sparse Jacobian, SuperLU) polishes the solution to machine precision
+   from the last trial, and every rule is checked once more; a change
+   sends the trials on.
 
 A group of nodes cut off from every fixed head by closed links has no
 defined head: for it alone, the closed links around it take EPANET's
-closed-link law (a resistance of 1e8 ft/cfs, see ``interfaces.BRIDGE``),
-which gives it EPANET's heads; such nodes are listed in ``isolated``.
+closed-link law (a resistance of 1e8 ft/cfs, see ``interfaces.BRIDGE``)
+in the Newton stage, which gives it EPANET's heads; such nodes are listed
+in ``isolated``.
 
 References
 ----------
@@ -44,6 +54,7 @@ from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import splu
 
 from ...errors import InitializationError
+from .gradient import Q_SUM_MIN, GradientIteration
 from .interfaces import ACTIVE, BRIDGE, CLOSED, OPEN, STATUS_NAMES, TEMPCLOSED, XHEAD, LinkState
 from .nodes import Reservoir, Tank
 from .pumps import Pump
@@ -74,6 +85,7 @@ class NetworkSolution:
     seconds: float = 0.0
     z: np.ndarray = None
     p: np.ndarray = None
+    emitter_flows: dict = field(default_factory=dict)
 
 
 class NetworkSolver:
@@ -86,9 +98,11 @@ class NetworkSolver:
     links : list of NetworkLink
     htol, qtol : m, m3/s, dead bands of the status rules (EPANET: 0.0005 ft,
         0.0001 cfs)
+    emitters : list of (junction id, Emitter), emitters joined to junctions
     """
 
-    def __init__(self, csys, nodes, links, htol=0.0005 * 0.3048, qtol=1e-4 * 0.3048 ** 3):
+    def __init__(self, csys, nodes, links, htol=0.0005 * 0.3048, qtol=1e-4 * 0.3048 ** 3,
+                 emitters=()):
         if csys.nx:
             raise InitializationError(
                 f"the network has {csys.nx} states; its steady state needs fixed tank levels",
@@ -118,17 +132,76 @@ class NetworkSolver:
         self.node_ids = list(nodes)
         self.node_pos = {nid: k for k, nid in enumerate(self.node_ids)}
         self.z_node = np.array([nodes[n].parameters["z"].value for n in self.node_ids])
+        self.emitters = list(emitters)
+        self.emitter_out = np.array([out_index[f"{e.path}.m_flow"] for _, e in self.emitters],
+                                    dtype=int)
+        self.gradient = GradientIteration(nodes, links, self.emitters, p_index)
+        self._z_map(z_index)
         self._functions()
         self._node_equations()
+
+    def _z_map(self, z_index):
+        """How the compiled unknowns follow from node heads and link/emitter flows."""
+        pos = self.node_pos
+        head_of, flow_of = {}, {}  # pressure path -> node; flow path -> (flow index, sign)
+        for nid, comp in self.nodes.items():
+            head_of[f"{comp.path}.port.p"] = pos[nid]
+            head_of[f"{comp.path}.H"] = pos[nid]
+        for k, ln in enumerate(self.links):
+            c = ln.component.path
+            head_of[f"{c}.port_a.p"], head_of[f"{c}.port_b.p"] = pos[ln.node_a], pos[ln.node_b]
+            flow_of[f"{c}.m_flow"] = flow_of[f"{c}.port_a.m_flow"] = (k, 1.0)
+            flow_of[f"{c}.port_b.m_flow"] = (k, -1.0)
+        for e, (jid, em) in enumerate(self.emitters):
+            head_of[f"{em.path}.port.p"] = pos[jid]
+            flow_of[f"{em.path}.m_flow"] = flow_of[f"{em.path}.port.m_flow"] = \
+                (len(self.links) + e, 1.0)
+        comps = [ln.component for ln in self.links] + [em for _, em in self.emitters]
+        fluid = {nid: comp.fluid for nid, comp in self.nodes.items()}
+        self._zp = [(i, node, path.endswith(".H"), fluid[self.node_ids[node]])
+                    for path, i in z_index.items() if (node := head_of.get(path)) is not None]
+        self._zq = [(i, k, sign * comps[k].fluid.rho) for path, i in z_index.items()
+                    if (kq := flow_of.get(path)) is not None for k, sign in [kq]]
+        # first flows: the parts' start values; closed links EPANET's 1e-6 cfs
+        self.q_start = np.array([c.variables["m_flow"].start / c.fluid.rho for c in comps])
+
+    def z_from(self, heads, Q, z=None):
+        """Compiled unknowns at node heads ``heads`` (m) and flows ``Q`` (m3/s)."""
+        z = self.z0.copy() if z is None else z.copy()
+        for i, node, is_head, f in self._zp:
+            z[i] = heads[node] if is_head else \
+                f.p_ambient + f.rho_g * (heads[node] - self.z_node[node])
+        for i, k, scale in self._zq:
+            z[i] = scale * Q[k]
+        return z
 
     def _node_equations(self):
         """Which nodes fix a head, for finding the ones closed links cut off."""
         self.fixed = np.array([isinstance(n, (Tank, Reservoir)) for n in self.nodes.values()])
         self._groups_key, self._groups, self._bridges = None, [], np.zeros(0, dtype=int)
+        # open links as weak as a closed one: constant-power pumps on their blocked branch
+        self.weak = np.zeros(len(self.links), dtype=bool)
+
+    def blocked_pumps(self, flows, p):
+        """Constant-power pumps whose flow is on the blocked branch (gain = 1e8 ft/cfs * Q).
+
+        Such a pump carries (next to) no flow and joins its ends as weakly as
+        EPANET's closed link: EPANET's trials give it the step ``2 Q + dH / R``
+        of a positive 1e8 ft/cfs resistance, not its law's negative one. Nodes
+        that only it and closed links join to the network take EPANET's heads
+        when all of them take the closed-link law (see :meth:`effective`).
+        """
+        weak = np.zeros(len(self.links), dtype=bool)
+        for k, ln in enumerate(self.links):
+            comp = ln.component
+            if getattr(comp, "positive_flow", False) and p[self.status_p[k]] > CLOSED:
+                speed = p[self.setting_p[k]] if self.setting_p[k] >= 0 else 1.0
+                weak[k] = flows[k] <= comp.blocked_flow(speed)
+        return weak
 
     def isolated_groups(self, p):
         """Groups of nodes that no open link joins to a fixed head, at statuses ``p``."""
-        key = p[self.status_p[self.status_p >= 0]].tobytes()
+        key = p[self.status_p[self.status_p >= 0]].tobytes() + self.weak.tobytes()
         if key == self._groups_key:
             return self._groups
         parent = list(range(len(self.node_ids)))
@@ -143,7 +216,7 @@ class NetworkSolver:
         for k, ln in enumerate(self.links):
             a, b = self.node_pos[ln.node_a], self.node_pos[ln.node_b]
             st = int(round(p[self.status_p[k]])) if self.status_p[k] >= 0 else OPEN
-            if st <= CLOSED:
+            if st <= CLOSED or self.weak[k]:
                 continue
             if st == ACTIVE and isinstance(ln.component, (PRV, PSV, FCV)):
                 # an active PRV fixes the head below it, a PSV the head above; an FCV only a flow
@@ -158,8 +231,9 @@ class NetworkSolver:
             groups.setdefault(find(i), []).append(i)
         self._groups = [g for g in groups.values() if not fixed[g].any()]
         cut = {k for g in self._groups for k in g}
+        # closed links and blocked pumps around them take EPANET's closed-link law
         self._bridges = np.array([k for k, ln in enumerate(self.links) if self.status_p[k] >= 0
-                                  and p[self.status_p[k]] <= CLOSED
+                                  and (p[self.status_p[k]] <= CLOSED or self.weak[k])
                                   and (self.node_pos[ln.node_a] in cut
                                        or self.node_pos[ln.node_b] in cut)], dtype=int)
         self._groups_key = key
@@ -233,50 +307,58 @@ class NetworkSolver:
         return float(np.max(np.abs(F))) if F.size else 0.0
 
     # -- status iterations ----------------------------------------------------------
-    def solve(self, p=None, z=None, extra_rules=None, accuracy=1e-5, check_freq=2,
-              max_check=10, max_iter=400):
-        """Steady state with settled statuses, on EPANET's schedule.
-
-        Newton steps; the control valves' rules after every step, the other
-        links' rules every ``check_freq`` steps up to step ``max_check``, and
-        all rules (and ``extra_rules``) once the relative flow change
-        ``sum |dQ| / sum |Q|`` is below ``accuracy``. With no change there,
-        Newton polishes to machine precision and the rules are checked once
-        more.
+    def solve(self, p=None, q=None, extra_rules=None, accuracy=1e-5, check_freq=2,
+              max_check=10, max_iter=400, damp_limit=0.0):
+        """Steady state with settled statuses, on EPANET's path and schedule.
 
         Parameters
         ----------
         p : parameter vector (default: as built); statuses are its discretes
-        z : first guess of the unknowns (default: the parts' start values)
+        q : m3/s, first flows of the links then the emitters (default: the
+            parts' start values, 1e-6 cfs in closed links)
         extra_rules : callable(solver, heads, flows, p) -> bool, applies
             caller rules (EPANET pressure controls) to ``p`` in place and says
             whether anything changed
+        accuracy : -, relative flow change ``sum |dQ| / sum |Q|`` of converged trials
+        check_freq, max_check : the other links' rules every ``check_freq``
+            trials up to trial ``max_check`` (EPANET's CHECKFREQ, MAXCHECK)
+        damp_limit : -, EPANET's DAMPLIMIT: 0, or the flow change below which
+            valve rules apply and flow steps are relaxed by 0.6
         """
         wall = _clock.perf_counter()
         p = self.p0.copy() if p is None else np.array(p, dtype=float)
-        z = self.z0.copy() if z is None else np.array(z, dtype=float)
-        heads, flows = self.evaluate(z, p)
-        next_check, rounds, it = check_freq, 0, 0
+        Q = self.first_flows(p) if q is None else np.array(q, dtype=float)
+        next_check, rounds, it, relax = check_freq, 0, 0, 1.0
+        res = np.inf
         while it < max_iter:
             it += 1
-            z, _ = self.newton_step(z, p)
-            old = flows
-            heads, flows = self.evaluate(z, p)
-            relerr = np.sum(np.abs(flows - old)) / max(np.sum(np.abs(flows)), 1e-300)
-            changed = self.update_statuses(heads, flows, p, valves=True)
+            heads, Q, dq = self.gradient.step(Q, p, relax)
+            qsum = np.sum(np.abs(Q))
+            relerr = np.sum(np.abs(dq)) / qsum if qsum > Q_SUM_MIN else np.sum(np.abs(dq))
+            flows = Q[:len(self.links)]
+            relax, changed = 1.0, False
+            if damp_limit <= 0.0 or relerr <= damp_limit:
+                relax = 0.6 if damp_limit > 0.0 else 1.0
+                changed = self.update_statuses(heads, flows, p, valves=True)
             if relerr <= accuracy:
                 changed |= self.update_statuses(heads, flows, p, valves=False)
                 if extra_rules is not None and extra_rules(self, heads, flows, p):
                     changed = True
                 rounds += 1
                 if not changed:
-                    z, res, n = self.newton(z, p)
-                    it += n
-                    heads, flows = self.evaluate(z, p)
-                    if not (self.update_statuses(heads, flows, p, valves=True)
+                    self.weak[:] = False
+                    z, res, n = self.newton(self.z_from(heads, Q), p)
+                    heads, flows, emitted = self.evaluate(z, p)
+                    weak = self.blocked_pumps(flows, p)
+                    if weak.any():  # nodes behind them may be cut off: bridge and polish again
+                        self.weak = weak
+                        z, res, n = self.newton(z, p)
+                        heads, flows, emitted = self.evaluate(z, p)
+                    if not (self.update_statuses(heads, flows, p, valves=True, final=True)
                             | self.update_statuses(heads, flows, p, valves=False)
                             | bool(extra_rules and extra_rules(self, heads, flows, p))):
                         break
+                    Q = np.concatenate([flows, emitted])
                 next_check = it + check_freq
             elif it <= max_check and it == next_check:
                 self.update_statuses(heads, flows, p, valves=False)
@@ -295,14 +377,26 @@ class NetworkSolver:
             {ln.id: float(q) for ln, q in zip(self.links, flows)},
             {ln.id: STATUS_NAMES.get(int(p[k]), "open") if k >= 0 else "open"
              for ln, k in zip(self.links, self.status_p)},
-            it, rounds, res, isolated, _clock.perf_counter() - wall, z, p)
+            it, rounds, res, isolated, _clock.perf_counter() - wall, z, p,
+            {jid: float(q) for (jid, _), q in zip(self.emitters, emitted)})
+
+    def first_flows(self, p):
+        """The parts' start flows, with EPANET's 1e-6 cfs in closed links."""
+        Q = self.q_start.copy()
+        s = self.status_p
+        closed = np.zeros(Q.size, dtype=bool)
+        closed[:s.size] = (s >= 0) & (p[np.maximum(s, 0)] <= CLOSED)
+        Q[closed] = 1e-6 * 0.3048 ** 3
+        return Q
 
     def evaluate(self, z, p):
-        """Node heads (m) and link flows (m3/s) at ``z``."""
+        """Node heads (m), link flows and emitter outflows (m3/s) at ``z``."""
         y = np.array(self.out(z, ca.DM(self.effective(p)))).ravel()
         flows = y[self.flow_out] / self.rho
         flows[self._bridges] = 0.0  # closed: the bridge's flow (< 1e-8 m3/s) is no flow
-        return y[self.head_out], flows
+        emitted = np.array([y[i] / em.fluid.rho
+                            for i, (_, em) in zip(self.emitter_out, self.emitters)])
+        return y[self.head_out], flows, emitted
 
     def link_state(self, k, heads, flows, p):
         ln = self.links[k]
@@ -312,10 +406,12 @@ class NetworkSolver:
                          p[self.setting_p[k]] if self.setting_p[k] >= 0 else 0.0,
                          self.z_node[a], self.z_node[b], self.htol, self.qtol)
 
-    def update_statuses(self, heads, flows, p, valves):
+    def update_statuses(self, heads, flows, p, valves, final=False):
         """Apply the rules of control valves (``valves``) or of the other links.
 
-        The other links' rules include the tank limits. True if any status changed.
+        The other links' rules include the tank limits. True if any status
+        changed; a PBV's choice between its setting and fully open is EPANET's
+        choice of law, not a status change, except in the ``final`` check.
         """
         changed = False
         for k, ln in enumerate(self.links):
@@ -333,7 +429,7 @@ class NetworkSolver:
                 new = self.tank_limit(ln, state, new)
             if new != old:
                 p[s] = new
-                changed = True
+                changed |= final or not isinstance(ln.component, PBV)
         return changed
 
     def tank_limit(self, ln, s, status):

@@ -129,6 +129,13 @@ class Pump(PartialLink):
             law = gain - self.curve.head(self.Q, self.speed)
         return self.port_equations() + [self.switched(law)]
 
+    def blocked_flow(self, speed):
+        """m3/s: a constant-power pump's flow below which its head is ``K_BLOCKED * Q``."""
+        if self.power is None:
+            return 0.0
+        c = speed ** 3 * self.parameters["power"].value / self.fluid.rho_g
+        return math.sqrt(c / K_BLOCKED)
+
     def next_status(self, s):
         """XHEAD when the head asked of an open pump exceeds its shutoff head."""
         speed = s.setting
