@@ -47,22 +47,25 @@ def test_traced_equations_equal_direct_ones(example, monkeypatch):
 
 def test_library_classes_are_traced_and_replayed(monkeypatch):
     monkeypatch.setattr(templates, "_templates", {})
-    calls = {"replayed": 0}
-    real = templates._replay
+    calls = {"replayed": 0, "batches": 0}
+    real = templates._replay_batch
 
-    def counting(comp, template):
-        calls["replayed"] += 1
-        return real(comp, template)
+    def counting(comps, template):
+        calls["replayed"] += len(comps)
+        calls["batches"] += 1
+        return real(comps, template)
 
-    monkeypatch.setattr(templates, "_replay", counting)
+    monkeypatch.setattr(templates, "_replay_batch", counting)
     sys.path.insert(0, "benchmarks")
     try:
         import ladder
     finally:
         sys.path.remove("benchmarks")
-    ladder.cooling_ladder(20)
-    # 20 segments, 20 + 20 hoses, 20 radiators: all but the first of each class replayed
+    flatten(ladder.cooling_ladder(20))
+    # 20 segments, 20 + 20 hoses, 20 radiators: all but the first of each class replayed,
+    # in one batch per class
     assert calls["replayed"] >= 4 * 19
+    assert calls["batches"] <= 6
 
 
 class Gain(Component):

@@ -8,7 +8,7 @@ fixed by whatever it is connected to).
 
 from ..components.ports import Port, SignalPort
 from ..errors import UnbalancedComponentError
-from .flatten import component_equations, flatten
+from .flatten import equation_count, flatten
 
 
 def interface_ports(comp):
@@ -36,7 +36,7 @@ def leaf_counts(comp):
         n_unknown += len(p.variables)
         if isinstance(p, Port) or p.direction == "input":
             n_unknown -= 1  # a flow, or an input: set from outside
-    return len(component_equations(comp)), n_unknown
+    return equation_count(comp), n_unknown
 
 
 def check_component_balance(comp):

@@ -18,7 +18,7 @@ import casadi as ca
 from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
-from .templates import equations_of
+from .templates import Pending, equations_of, materialize
 
 
 @dataclass
@@ -105,7 +105,19 @@ def component_equations(comp):
     if cached is None:
         cached = equations_of(comp)
         comp.__dict__["_equation_cache"] = cached
+    elif isinstance(cached, Pending):
+        materialize([comp])
+        cached = comp.__dict__["_equation_cache"]
     return cached
+
+
+def equation_count(comp):
+    """How many equations the component declares; replayed ones are built later, in bulk."""
+    cached = comp.__dict__.get("_equation_cache")
+    if cached is None:
+        cached = equations_of(comp, defer=True)
+        comp.__dict__["_equation_cache"] = cached
+    return len(cached)
 
 
 def flatten(root, interface=None):
@@ -124,6 +136,7 @@ def flatten(root, interface=None):
     """
     interface = interface or set()
     comps = list(root.walk())
+    materialize(comps)  # equations replayed from traced templates, one call per class
     variables, parameters, discretes, equations, events = [], [], [], [], []
     instream_syms, instream_decls = [], []
     all_ports = []
@@ -160,10 +173,15 @@ def flatten(root, interface=None):
                 stream_of[sv.sym.element_hash()] = (cs, port, k)
 
     if instream_syms:
-        repl, cache = [], {}
+        repl, cache, exact = [], {}, []
         for ins in instream_decls:
             cs, port, k = stream_of[ins.of.sym.element_hash()]
-            repl.append(_mixing(cs, port, k, cache))
+            value = _mixing(cs, port, k, cache)
+            if isinstance(value, _ExactMix):
+                exact.append((len(repl), value))
+            repl.append(value)
+        for index, value in _exact_mixes(exact):
+            repl[index] = value
         for v, e in cache.get("_new", []):
             variables.append(v)
             equations.append(e)
@@ -300,8 +318,50 @@ def _mixing(cs, port, k, cache):
                 (v, FlatEquation(den * v.sym - num, _set_name(cs), "stream mixing", "connection",
                                  False)))
         return cache[key].sym
-    num, den = _weighted_sums(others, k, port.flow_var.nominal)
-    return num / den
+    return _ExactMix(others, k, 1e-6 * port.flow_var.nominal)
+
+
+class _ExactMix:
+    """inStream at a small set: the inflow-weighted mean over ``others``, built in a batch."""
+
+    __slots__ = ("others", "k", "eps")
+
+    def __init__(self, others, k, eps):
+        self.others, self.k, self.eps = others, k, eps
+
+
+def _exact_mixes(requests):
+    """``(index, value)`` of every exact mix, one mapped CasADi call per set size.
+
+    Building each mean from Python costs a dozen binding calls per port; a
+    Function mapped over all ports of one size builds them all in C++.
+    """
+    by_size = {}
+    for index, req in requests:
+        by_size.setdefault(len(req.others), []).append((index, req))
+    out = []
+    for n, items in by_size.items():
+        column = []
+        for _, req in items:
+            column.extend(p.flow_var.sym for p in req.others)
+            column.extend(p.stream_vars[req.k].sym for p in req.others)
+            column.append(req.eps)
+        args = ca.reshape(ca.vertcat(*column), 2 * n + 1, len(items))
+        values = ca.vertsplit(_mean_function(n).map(len(items))(args).T)
+        out.extend((index, v) for (index, _), v in zip(items, values))
+    return out
+
+
+_MEAN = {}
+
+
+def _mean_function(n):
+    """Function of [m_flow(n); h(n); eps] -> inflow-weighted mean of h, built once per n."""
+    if n not in _MEAN:
+        v = ca.SX.sym("v", 2 * n + 1)
+        num, den = _weighting_function(n)(v[:n], v[n:2 * n], v[2 * n])
+        _MEAN[n] = ca.Function("stream_mean", [v], [num / den])
+    return _MEAN[n]
 
 
 def _weighted_sums(ports, k, nominal):

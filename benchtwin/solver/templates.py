@@ -29,7 +29,7 @@ import casadi as ca
 
 from ..components.component import Equation, as_equations
 from ..components.ports import Port, SignalPort
-from ..components.variables import DerivativeOf, derivative_symbol, lookup, time
+from ..components.variables import derivative_symbol, lookup, time
 
 ENABLED = os.environ.get("BENCHTWIN_NO_TEMPLATES", "") in ("", "0")
 
@@ -53,8 +53,27 @@ class _Template:
         self.derivative_keys = derivative_keys  # (variable key, order) per derivative used
 
 
-def equations_of(comp):
-    """The leaf component's equations as :class:`Equation` objects (traced if possible)."""
+class Pending:
+    """Equations of a component still to be replayed from ``template`` (in a batch).
+
+    Its length is the number of equations, all the balance check needs.
+    """
+
+    __slots__ = ("template",)
+
+    def __init__(self, template):
+        self.template = template
+
+    def __len__(self):
+        return len(self.template.labels)
+
+
+def equations_of(comp, defer=False):
+    """The leaf component's equations as :class:`Equation` objects (traced if possible).
+
+    With ``defer=True`` a component whose class was traced already gets a
+    :class:`Pending` instead; :func:`materialize` replays many in one call.
+    """
     if not ENABLED or comp.children or comp.connections \
             or not getattr(type(comp), "traceable", True):
         return as_equations(comp.equations(), comp.label)
@@ -65,7 +84,9 @@ def equations_of(comp):
         template = _templates[key]
         if template is None:
             return as_equations(comp.equations(), comp.label)
-        return _replay(comp, template)
+        if defer:
+            return Pending(template)
+        return _replay_batch([comp], template)[0]
     equations, template = _trace(comp)
     _templates[key] = template
     return equations
@@ -77,16 +98,23 @@ class _Context:
 
     def __init__(self, comp):
         self.comp = comp
-        keys, syms = _own_symbols(comp)
-        syms = syms + [ins.sym for ins in comp._instreams.values()]
-        self.index = {s.element_hash(): i for i, s in enumerate(syms)}
-        self.syms = syms
+        _, syms = _own_symbols(comp)
+        self.syms = syms + [ins.sym for ins in comp._instreams.values()]
+        # an attribute holding a declared symbol is that very Python object: found by id,
+        # without a call into CasADi
+        self.by_id = {id(s): i for i, s in enumerate(self.syms)}
+        self.index = None
         self.canonical = None
 
     def expression(self, value):
+        i = self.by_id.get(id(value))
+        if i is not None:
+            return ("sym", i)
         if value.is_constant():
             return ("const",) + tuple(float(v) for v in ca.DM(value).nonzeros())
         if value.is_scalar() and value.is_symbolic():
+            if self.index is None:
+                self.index = {s.element_hash(): k for k, s in enumerate(self.syms)}
             i = self.index.get(value.element_hash())
             return ("sym", i) if i is not None else ("foreign", value.element_hash())
         # an expression kept by __init__ (an area from a diameter...): its structure and
@@ -255,30 +283,61 @@ def _uses_only(expr, inputs):
     return all(s.element_hash() in allowed for s in ca.symvar(expr))
 
 
-def _replay(comp, template):
+def materialize(comps):
+    """Replace every :class:`Pending` equation cache among ``comps`` by its equations.
+
+    Instances of one template are replayed by a single call of the template
+    Function mapped over all of them.
+    """
+    groups = {}
+    for comp in comps:
+        cached = comp.__dict__.get("_equation_cache")
+        if isinstance(cached, Pending):
+            groups.setdefault(id(cached.template), (cached.template, []))[1].append(comp)
+    for template, members in groups.values():
+        for comp, equations in zip(members, _replay_batch(members, template)):
+            comp.__dict__["_equation_cache"] = equations
+
+
+def _replay_symbols(comp, template):
     for port_name, index in template.instream_keys:
         comp.instream(comp.ports[port_name].variables[index].sym)
-    keys, syms = _own_symbols(comp)
+    _, syms = _own_symbols(comp)
     syms += [ins.sym for ins in comp._instreams.values()]
     for key, order in template.derivative_keys:
         decl = _declaration(comp, key)
         for _ in range(order):
-            sym = derivative_symbol(decl)
-            decl = lookup(sym)
+            decl = lookup(derivative_symbol(decl))
         syms.append(decl.sym)
     syms.append(time)
-    residuals = ca.vertsplit(template.function(ca.vertcat(*syms)))
-    out = []
-    for r, label, form in zip(residuals, template.labels, template.aliases):
-        e = Equation.__new__(Equation)
-        e.residual = e.lhs = r
-        e.rhs = _ZERO
-        e.label = label
-        e.alias = form if not form else (syms[form[0]], syms[form[1]], form[2])
-        out.append(e)
-    return out
+    return syms
+
+
+def _replay_batch(comps, template):
+    """Equations of every component in ``comps`` from one mapped template call."""
+    columns = [_replay_symbols(comp, template) for comp in comps]
+    n_in, n_out = len(columns[0]), len(template.labels)
+    flat = ca.vertcat(*[s for column in columns for s in column])
+    if len(comps) == 1:
+        values = ca.vertsplit(template.function(flat))
+    else:
+        out = template.function.map(len(comps))(ca.reshape(flat, n_in, len(comps)))
+        values = ca.vertsplit(ca.vec(out))  # column-major: instance after instance
+    result = []
+    for c, syms in enumerate(columns):
+        equations = []
+        for r, label, form in zip(values[c * n_out:(c + 1) * n_out], template.labels,
+                                  template.aliases):
+            e = Equation.__new__(Equation)
+            e.residual = e.lhs = r
+            e.rhs = _ZERO
+            e.label = label
+            e.alias = form if not form else (syms[form[0]], syms[form[1]], form[2])
+            equations.append(e)
+        result.append(equations)
+    return result
 
 
 _ZERO = ca.SX(0)
 
-__all__ = ["equations_of", "DerivativeOf"]
+__all__ = ["equations_of", "materialize", "Pending"]
