@@ -29,35 +29,108 @@ HEAD_TOL = 0.01      # m
 FLOW_REL, FLOW_ABS = 1e-3, 1e-5  # -, m3/s
 
 
-def epanet_reference(path, workdir):
-    """Heads (m) and flows (m3/s) at t = 0 from EPANET, through wntr."""
+def epanet_run(path, workdir):
+    """EPANET's results at t = 0, through wntr (with the network model wntr read)."""
     wn = wntr.network.WaterNetworkModel(str(path))
     wn.options.time.duration = 0
     wn.options.hydraulic.accuracy = 1e-8
     wn.options.hydraulic.trials = 1000
     res = wntr.sim.EpanetSimulator(wn).run_sim(file_prefix=os.path.join(str(workdir), "ref"))
+    return wn, res
+
+
+def epanet_reference(path, workdir):
+    """Heads (m) and flows (m3/s) at t = 0 from EPANET, through wntr."""
+    _, res = epanet_run(path, workdir)
     return res.node["head"].iloc[0].to_dict(), res.link["flowrate"].iloc[0].to_dict()
 
 
-def assert_matches_epanet(path, workdir):
+#: our status names as EPANET's results give them (wntr: 0 closed, 1 open, 2 active)
+EPANET_STATUS = {"closed": 0, "closed (no head)": 0, "closed (tank limit)": 0, "open": 1,
+                 "active": 2, "open (below setting)": 1}
+
+
+def assert_matches_epanet(path, workdir, cut_off_tol=None):
+    """Our steady state against EPANET's: heads, flows and the status of every link.
+
+    ``cut_off_tol`` (m), if given, is the head tolerance at nodes no flow
+    reaches (``solution.isolated``), where EPANET's head is not converged.
+    """
     result = solve_steady(path)
-    heads, flows = epanet_reference(path, workdir)
+    _, res = epanet_run(path, workdir)
+    heads = res.node["head"].iloc[0].to_dict()
+    flows = res.link["flowrate"].iloc[0].to_dict()
+    status = res.link["status"].iloc[0].to_dict()
     assert set(result.heads) == set(heads) and set(result.flows) == set(flows)
-    dh = {n: abs(result.heads[n] - h) for n, h in heads.items()}
+    cut = set(result.solution.isolated) if cut_off_tol is not None else set()
+    dh = {n: abs(result.heads[n] - h) for n, h in heads.items() if n not in cut}
     worst = max(dh, key=dh.get)
     assert dh[worst] < HEAD_TOL, f"head at {worst}: {result.heads[worst]} vs EPANET {heads[worst]}"
+    for n in cut:
+        assert abs(result.heads[n] - heads[n]) < cut_off_tol, n
     bad = {k: (result.flows[k], q) for k, q in flows.items()
            if abs(result.flows[k] - q) > max(FLOW_REL * abs(q), FLOW_ABS)}
     assert not bad, f"{len(bad)} flows differ from EPANET's, e.g. {list(bad.items())[:3]}"
+    other = {k: (s, status[k]) for k, s in result.statuses.items()
+             if EPANET_STATUS[s] != status[k]}
+    assert not other, f"statuses differ from EPANET's (ours, EPANET's): {other}"
     return result, heads, flows
+
+
+def assert_status_rules_hold(result):
+    """Every link's EPANET rule, applied to the solution we report, keeps its status."""
+    solver, sol = result.solver, result.solution
+    H = np.array([sol.heads[n] for n in solver.node_ids])
+    Q = np.array([sol.flows[ln.id] for ln in solver.links])
+    p = sol.p.copy()
+    assert not solver.update_statuses(H, Q, p, valves=True, final=True)
+    assert not solver.update_statuses(H, Q, p, valves=False)
+    # a valve reported active holds its setting exactly
+    for k, ln in enumerate(solver.links):
+        comp = ln.component
+        if result.statuses[ln.id] == "active" and hasattr(comp, "active_law"):
+            setting = p[solver.setting_p[k]]
+            a, b = solver.node_pos[ln.node_a], solver.node_pos[ln.node_b]
+            kind = type(comp).__name__
+            if kind == "PRV":
+                assert H[b] - solver.z_node[b] == pytest.approx(setting, abs=1e-8)
+            elif kind == "PSV":
+                assert H[a] - solver.z_node[a] == pytest.approx(setting, abs=1e-8)
+            elif kind == "FCV":
+                assert Q[k] == pytest.approx(setting, rel=1e-9)
 
 
 # -- EPANET's example networks ----------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["Net1", "Net2", "Net3"])
+@pytest.mark.parametrize("name", ["Net1", "Net2", "Net3", "ky4",
+                                  pytest.param("Net6", marks=pytest.mark.slow)])
 def test_example_networks_match_epanet(name, tmp_path):
     result, heads, _ = assert_matches_epanet(os.path.join(NETWORKS, name + ".inp"), tmp_path)
     assert result.solution.residual < 1e-8
+    assert_status_rules_hold(result)
+
+
+def test_ky10_follows_epanet_through_its_prvs(tmp_path):
+    # constant-power pumps feed PRVs: after EPANET's first trial RV-4 carries the
+    # flow its lower node lacked at the first flows (hydcoeffs.c:prvcoeff), which
+    # runs back, so it closes and stays closed; Pump-11 then pumps into a dead end
+    # and sits on its blocked branch. Newton in the compiled unknowns keeps RV-4
+    # active (116 m off at O-Pump-11): only EPANET's trial steps reach its statuses.
+    # Behind closed RV-4 and blocked Pump-11 no flow reaches I-RV-4 and O-Pump-11:
+    # their head is the mean of the heads across those links (EPANET's 1e8 ft/cfs
+    # on both), which EPANET solves in a matrix with a condition number near 1e15
+    # (1e7 cfs/ft inside the dead end, 1e-8 to it) and reports with a head error of
+    # 25 ft on Pump-11; stopping after 8 rather than 10 trials moves it by 0.1 m.
+    path = os.path.join(NETWORKS, "ky10.inp")
+    result, heads, _ = assert_matches_epanet(path, tmp_path, cut_off_tol=0.1)
+    st = result.statuses
+    assert st["~@RV-4"] == "closed" and st["~@RV-1"] == "closed" and st["~@RV-5"] == "active"
+    assert result.solution.isolated == ["I-RV-4", "O-Pump-11"]
+    mean = 0.5 * (result.heads["I-Pump-11"] + result.heads["O-RV-4"])
+    assert result.heads["O-Pump-11"] == pytest.approx(mean, abs=1e-6)
+    assert abs(result.flows["~@Pump-11"]) < 1e-12 and abs(result.flows["~@RV-4"]) < 1e-12
+    assert result.solution.residual < 1e-8
+    assert_status_rules_hold(result)
 
 
 def test_net3_closed_pump_carries_no_flow(tmp_path):
@@ -180,6 +253,7 @@ def write_grid_inp(path, nx, ny, units="LPS", headloss="H-W", seed=1, valves=Tru
 def test_generated_network_matches_epanet_in_every_unit_system(units, headloss, tmp_path):
     path = write_grid_inp(tmp_path / f"grid_{units}.inp", 7, 6, units, headloss, seed=3)
     result, _, _ = assert_matches_epanet(path, tmp_path)
+    assert_status_rules_hold(result)
     st = result.statuses
     assert st["V_PRV"] == "active"
     # an active PRV holds its downstream pressure head, an active FCV its flow

@@ -268,6 +268,7 @@ class SteadyResult:
     timings: dict
     solution: object
     model: EpanetModel = None
+    solver: object = None
 
     def to_json(self):
         return {"heads": self.heads, "flows": self.flows}
@@ -314,7 +315,7 @@ def solve_steady(inp, t=0.0):
     clock.append(_clock.perf_counter())
     names = ("read", "build", "compile", "solve")
     timings = {n: b - a for n, a, b in zip(names, clock, clock[1:])}
-    return SteadyResult(sol.heads, sol.flows, sol.statuses, timings, sol, model)
+    return SteadyResult(sol.heads, sol.flows, sol.statuses, timings, sol, model, solver)
 
 
 def _pressure_switch(model, solver):

@@ -144,11 +144,15 @@ class PBV(PartialValve):
 
 
 class TCV(PartialValve):
-    """Throttle control valve: a minor loss whose coefficient is ``setting`` (-)."""
+    """Throttle control valve: a minor loss whose coefficient is ``setting`` (-).
 
-    def __init__(self, name, *, diameter, setting, minor_loss=0.0, status=OPEN, **kw):
+    Throttling at its setting it is ACTIVE, as EPANET reports it; OPEN or
+    CLOSED when its status is fixed (the builder passes the loss to use).
+    """
+
+    def __init__(self, name, *, diameter, setting, minor_loss=0.0, status=ACTIVE, **kw):
         super().__init__(name, diameter=diameter, setting=setting, minor_loss=minor_loss,
-                         status=OPEN if status == ACTIVE else status, **kw)
+                         status=status, **kw)
 
     def equations(self):
         return self.port_equations() + [self.switched(self.dH - self.open_loss(self.setting))]
