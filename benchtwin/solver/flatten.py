@@ -18,6 +18,7 @@ import casadi as ca
 from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
+from .gcpause import gc_paused
 from .templates import Pending, equations_of, materialize
 
 
@@ -120,6 +121,7 @@ def equation_count(comp):
     return len(cached)
 
 
+@gc_paused
 def flatten(root, interface=None):
     """Flatten ``root`` and everything below it.
 

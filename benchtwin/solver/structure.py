@@ -24,6 +24,7 @@ import numpy as np
 from ..components.variables import DerivativeOf, derivative_symbol, lookup
 from ..errors import StructuralError
 from .alias import find_aliases
+from .gcpause import gc_paused
 from .blt import Block, blt
 from .dulmage_mendelsohn import dulmage_mendelsohn
 from .flatten import FlatEquation
@@ -98,6 +99,7 @@ def describe_symbol(sym, decl=None):
     return decl.path or decl.name
 
 
+@gc_paused
 def structure(flat):
     """Run the structural passes on ``flat``; return a :class:`StructuredDAE`."""
     check_references(flat)
