@@ -4,11 +4,20 @@ Same equations, parameters and regularizations as the components of
 :mod:`ladder` (smooth ``Q sqrt(Q^2 + Q_small^2)`` losses, the
 effectiveness-NTU radiator), written the way a careful CasADi user would:
 vector expressions, a semi-explicit DAE with the branch flows, header
-flows, node pressures and return-header temperatures as algebraic unknowns,
-IDAS with the same sparse linear solver, tolerances and output grid.
-Flows are positive in the benchmark, so fluid enthalpy is carried upwind
-exactly (the components' smooth upwinding differs by about
-``eps^2 / (4 m) = 6e-12`` of a flow, far below the tolerances).
+flows, node pressures and the enthalpy flows of the return header as
+algebraic unknowns, IDAS with the sparse linear solver of benchtwin's
+integrators (:data:`benchtwin.solver.compile.LINEAR_SOLVER`), the same
+tolerances and output grid. Flows are positive in the benchmark, so fluid
+enthalpy is carried upwind exactly; the components' smooth upwinding
+differs by about ``eps^2 / (4 m)`` of a flow, except in the far branches,
+which the header losses starve (1e-13 kg/s at 999 components, 1e-22 at
+2,999) and which carry no heat either way.
+
+The return header mixes in its enthalpy flows ``H_i = q_i T_ret_i``
+(``H_i = r_i T_rad_i + H_(i+1)``), not in its temperatures: written as
+``q_i T_ret_i = ...`` the far nodes' temperatures hang on those vanishing
+flows, a singular row for each, and IDAS stopped on ``IDA_CONV_FAIL`` at
+999 components.
 
 The engine is the floor for a crank-angle-resolved model: one shaft speed
 and one crank angle, each cylinder's angle an offset of it.
@@ -20,6 +29,8 @@ import casadi as ca
 import numpy as np
 
 from ladder import ENGINE, LADDER, T0, engine_diagram
+
+from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
 
 G_N = 9.81
 EPS_Q = 1e-6  # m3/s, V_FLOW_SMALL of the library
@@ -47,8 +58,8 @@ class LadderDAE:
         s_rest, q_rest = ca.SX.sym("s", n - 1), ca.SX.sym("q", n - 1)  # header flows 1..n-1
         r = ca.SX.sym("r", n)                                          # branch flows
         Psup, Pret = ca.SX.sym("P", n), ca.SX.sym("R", n)              # node pressures
-        T_ret = ca.SX.sym("T_ret", n)                                  # return-node mixtures
-        z = ca.vertcat(m, s_rest, r, b, q_rest, Psup, Pret, p_in, T_ret)
+        H = ca.SX.sym("H", n)  # enthalpy flows out of the return nodes, q_i T_ret_i (kg K/s)
+        z = ca.vertcat(m, s_rest, r, b, q_rest, Psup, Pret, p_in, H)
         heat, speed, m_air = ca.SX.sym("heat"), ca.SX.sym("speed"), ca.SX.sym("m_air")
         p = ca.vertcat(heat, speed, m_air)
 
@@ -72,9 +83,9 @@ class LadderDAE:
             s[:n] - r - s[1:],              # supply node balances
             (q[:n] - r - q[1:])[1:],        # return node balances (node 0: the tank's)
         ]
-        # return header mixing: q_i T_ret_i = r_i T_rad_i + q_(i+1) T_ret_(i+1)
-        T_next = ca.vertcat(T_ret[1:], T_byp)
-        alg.append(q[:n] * T_ret - r * T_rad - q[1:] * T_next)
+        # return header mixing, q_i T_ret_i = r_i T_rad_i + q_(i+1) T_ret_(i+1), in the
+        # enthalpy flows H_i = q_i T_ret_i
+        alg.append(H - r * T_rad - ca.vertcat(H[1:], b * T_byp))
         # energy balances (h = cp (T - T_ref); flows positive, so upwind is the inflow side)
         T_sup = T_seg[-1]
         C_c = cp * ca.sqrt(r * r + EPS_M ** 2)
@@ -91,7 +102,7 @@ class LadderDAE:
             m * (T_seg_in - T_seg) / (rho * sg["V"]),
             (r * cp * (T_sup - T_rad) - Q_rad) / (rho * P["rad"]["V"] * cp),
             b * (T_sup - T_byp) / (rho * P["bypass"]["V"]),
-            m * (T_ret[0] - T_rp) / (rho * P["ret_pipe"]["V"]),
+            (H[0] - m * T_rp) / (rho * P["ret_pipe"]["V"]),
         )
         self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": ca.vertcat(*alg)}
         self.nx, self.nz = x.numel(), z.numel()
@@ -101,7 +112,7 @@ class LadderDAE:
         from ladder import LADDER_INPUTS
         from scipy_rhs import LadderRHS
         w = LadderRHS(n, LADDER_INPUTS).solve_network()
-        self.z0 = np.concatenate([w, np.full(n, T0)])
+        self.z0 = np.concatenate([w, np.flip(np.cumsum(np.flip(w[n:2 * n]))) * T0 + w[2 * n] * T0])
         self._cache = {}
 
     def integrator(self, grid, rtol, atol):
@@ -109,7 +120,7 @@ class LadderDAE:
         if key not in self._cache:
             self._cache[key] = ca.integrator("ladder", "idas", self.dae, grid[0], list(grid[1:]), {
                 "reltol": rtol, "abstol": atol, "max_num_steps": 100000,
-                "linear_solver": "csparse", "calc_ic": True})
+                "linear_solver": LINEAR_SOLVER, "calc_ic": True})
         return self._cache[key]
 
     def simulate(self, grid, inputs, rtol, atol):
@@ -180,7 +191,7 @@ class EngineODE:
                                              list(grid[1:]), {
                                                  "reltol": rtol, "abstol": atol,
                                                  "max_num_steps": 100000,
-                                                 "linear_solver": "csparse"})
+                                                 "linear_solver": LINEAR_SOLVER})
         return self._cache[key]
 
     def simulate(self, grid, g, rtol, atol):

@@ -145,11 +145,10 @@ class LadderRHS:
         T_block, T_j = x[0], x[1]
         T_seg, T_rad = x[2:2 + n], x[2 + n:2 + 2 * n]
         T_byp, T_rp = x[2 + 2 * n], x[3 + 2 * n]
-        # return header mixing, from the bypass end towards the pump
-        T_ret = np.empty(n)
-        T_next = T_byp
-        for i in range(n - 1, -1, -1):
-            T_next = T_ret[i] = (r[i] * T_rad[i] + q[i + 1] * T_next) / q[i]
+        # return header mixing, q_i T_ret_i = r_i T_rad_i + q_(i+1) T_ret_(i+1), summed
+        # from the bypass end: the enthalpy flow into the return pipe (no division by
+        # the vanishing flows of the far, starved nodes)
+        H_ret = r @ T_rad + b * T_byp
         T_sup = T_seg[-1]
         C_c = cp * np.sqrt(r * r + EPS_M ** 2)
         C_a = 1007.0 * math.sqrt(self.m_air ** 2 + EPS_M ** 2)
@@ -166,7 +165,7 @@ class LadderRHS:
             m * (T_seg_in - T_seg) / (rho * L["seg"]["V"]),
             (r * cp * (T_sup - T_rad) - Q_rad) / (rho * L["rad"]["V"] * cp),
             [b * (T_sup - T_byp) / (rho * L["bypass"]["V"]),
-             m * (T_ret[0] - T_rp) / (rho * L["ret_pipe"]["V"])],
+             (H_ret - m * T_rp) / (rho * L["ret_pipe"]["V"])],
         ])
 
     def _sparsity(self):

@@ -78,8 +78,11 @@ def system_info(s):
         [EquationInfo(e.describe()) for e in s.alg_origins], dict(s.stats))
 
 
-#: sparse linear solver inside IDAS/CVODES Newton steps (CasADi plugin name)
-LINEAR_SOLVER = "csparse"
+#: sparse linear solver inside IDAS/CVODES Newton steps (CasADi plugin name). CasADi's
+#: own sparse QR orders columns (AMD) before factorizing; its "csparse" LU keeps the
+#: natural order, and on a 1,000-component network the factors fill to 15x the
+#: Jacobian (36 ms a factorization against 0.7 ms)
+LINEAR_SOLVER = "qr"
 
 
 class CompiledSystem:
@@ -236,9 +239,22 @@ class CompiledSystem:
                 opts["max_step_size"] = max_step
             if solver == "idas":
                 opts["calc_ic"] = True
+                # atol is in the units of the states; an algebraic unknown's is atol times
+                # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
+                # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
+                # 299 components, 134 with its tolerance scaled (the states alone need 114)
+                opts["abstolv"] = list(self._abstol(atol))
+                del opts["abstol"]
             f = ca.integrator("span", solver, self.span_dae, 0.0, list(grid[1:]), opts)
             self._integrators[key] = f
         return f
+
+    def _abstol(self, atol):
+        """Absolute tolerances of ``[x, z]``: ``atol`` for states, ``atol`` times the nominal
+        value for algebraic unknowns."""
+        nominal = np.abs(np.asarray(self.info.z_nominal, dtype=float))
+        nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
+        return np.concatenate([np.full(self.nx, float(atol)), float(atol) * nominal])
 
 
 def _vec(items):

@@ -60,6 +60,8 @@ class Simulator:
         params : dict path -> value
         x0 : dict state path -> initial value (overrides start)
         rtol, atol : tolerances of the integrator
+            ``atol`` is in the units of the states; an algebraic unknown's absolute
+            tolerance is ``atol`` times its nominal value.
         solver : 'idas' or 'cvodes' (default: cvodes for an ODE, idas for a DAE)
 
         Returns
