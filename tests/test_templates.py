@@ -139,3 +139,37 @@ def test_hydraulic_ports_keep_their_identity():
     assert ca.depends_on(e2[2].residual, p2.port_a.p)
     assert not ca.depends_on(e2[2].residual, p1.port_a.p)
     assert HYDRAULIC.name == "hydraulic"
+
+
+class Coefficient:
+    """A plain object a component keeps (as a medium or a curve would be)."""
+
+    def __init__(self, k):
+        self.k = k
+
+
+class Scaled(Component):
+    def __init__(self, name, coefficient):
+        super().__init__(name)
+        self.coefficient = coefficient
+        self.x = self.variable("x")
+
+    def equations(self):
+        return [self.x == self.coefficient.k]
+
+
+def test_objects_named_by_identity_stay_alive_with_their_signature(monkeypatch):
+    import gc
+    import weakref
+    monkeypatch.setattr(templates, "_templates", {})
+    monkeypatch.setattr(templates, "_pinned", {})
+    coefficient = Coefficient(2.0)
+    ref = weakref.ref(coefficient)
+    templates.equations_of(Scaled("a", coefficient))
+    del coefficient
+    gc.collect()
+    # were it freed, a new object could take its id and replay the wrong constant
+    assert ref() is not None
+    b = Scaled("b", Coefficient(5.0))
+    (e,) = templates.equations_of(b)
+    assert float(ca.substitute(e.residual, b.x, ca.DM(5.0))) == 0.0

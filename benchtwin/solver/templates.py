@@ -35,6 +35,10 @@ ENABLED = os.environ.get("BENCHTWIN_NO_TEMPLATES", "") in ("", "0")
 
 #: signature -> _Template, or None when the class cannot be traced
 _templates = {}
+#: signature -> the objects it names by identity (kept alive, so no id is reused)
+_pinned = {}
+#: signatures kept before the store starts over
+MAX_TEMPLATES = 4096
 
 #: attributes of Component that are bookkeeping, not structure
 _BOOKKEEPING = frozenset((
@@ -88,6 +92,10 @@ def equations_of(comp, defer=False):
             return Pending(template)
         return _replay_batch([comp], template)[0]
     equations, template = _trace(comp)
+    if len(_templates) >= MAX_TEMPLATES:  # a long session of ever new objects: start over
+        _templates.clear()
+        _pinned.clear()
+        _signature(comp)  # pins this key's objects again
     _templates[key] = template
     return equations
 
@@ -105,6 +113,13 @@ class _Context:
         self.by_id = {id(s): i for i, s in enumerate(self.syms)}
         self.index = None
         self.canonical = None
+        self.pinned = []
+
+    def pin(self, value):
+        """Fingerprint an object by identity; kept alive with the template, so that
+        its id cannot be reused by another object while the signature is stored."""
+        self.pinned.append(value)
+        return ("id", id(value))
 
     def expression(self, value):
         i = self.by_id.get(id(value))
@@ -140,16 +155,16 @@ def _fingerprint(value, ctx, depth=0):
     if isinstance(value, ca.SX):
         return ctx.expression(value)
     if isinstance(value, (Port, SignalPort)):
-        return ("port", value.name) if value.owner is ctx.comp else ("id", id(value))
+        return ("port", value.name) if value.owner is ctx.comp else ctx.pin(value)
     if isinstance(value, (tuple, list)) and depth < 2 and len(value) <= 16:
         return (type(value).__name__,) + tuple(_fingerprint(v, ctx, depth + 1) for v in value)
     if isinstance(value, dict) and depth < 2 and len(value) <= 16:
         try:
             items = sorted(value.items())
         except TypeError:
-            return ("id", id(value))
+            return ctx.pin(value)
         return ("dict",) + tuple((k, _fingerprint(v, ctx, depth + 1)) for k, v in items)
-    return ("id", id(value))
+    return ctx.pin(value)
 
 
 def _signature(comp):
@@ -166,6 +181,8 @@ def _signature(comp):
         hash(key)
     except TypeError:
         return None
+    if key not in _pinned:
+        _pinned[key] = ctx.pinned
     return key
 
 
