@@ -11,7 +11,6 @@ import re
 
 import pytest
 
-from benchtwin.io.epanet import solve_steady
 from benchtwin.io.epanet_parser import read_inp
 from benchtwin.io.epanet_units import FT, PSI_PER_FT
 
