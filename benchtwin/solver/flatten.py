@@ -320,50 +320,70 @@ def _mixing(cs, port, k, cache):
                 (v, FlatEquation(den * v.sym - num, _set_name(cs), "stream mixing", "connection",
                                  False)))
         return cache[key].sym
-    return _ExactMix(others, k, 1e-6 * port.flow_var.nominal)
+    return _ExactMix(cs, port, k, 1e-6 * port.flow_var.nominal)
 
 
 class _ExactMix:
-    """inStream at a small set: the inflow-weighted mean over ``others``, built in a batch."""
+    """inStream at ``port`` of a small set: the inflow-weighted mean over the others."""
 
-    __slots__ = ("others", "k", "eps")
+    __slots__ = ("cs", "port", "k", "eps")
 
-    def __init__(self, others, k, eps):
-        self.others, self.k, self.eps = others, k, eps
+    def __init__(self, cs, port, k, eps):
+        self.cs, self.port, self.k, self.eps = cs, port, k, eps
 
 
 def _exact_mixes(requests):
     """``(index, value)`` of every exact mix, one mapped CasADi call per set size.
 
     Building each mean from Python costs a dozen binding calls per port; a
-    Function mapped over all ports of one size builds them all in C++.
+    Function mapped over all sets of one size builds them in C++. It gives
+    every port's mean from one set of inflow weights, so a weight is computed
+    once per port, not once per other port.
     """
-    by_size = {}
+    by_set = {}
     for index, req in requests:
-        by_size.setdefault(len(req.others), []).append((index, req))
+        by_set.setdefault((id(req.cs), req.k, req.eps), []).append((index, req))
+    by_size = {}
+    for members in by_set.values():
+        by_size.setdefault(len(members[0][1].cs.ports), []).append(members)
     out = []
-    for n, items in by_size.items():
+    for n, sets in by_size.items():
         column = []
-        for _, req in items:
-            column.extend(p.flow_var.sym for p in req.others)
-            column.extend(p.stream_vars[req.k].sym for p in req.others)
+        for members in sets:
+            req = members[0][1]
+            column.extend(p.flow_var.sym for p in req.cs.ports)
+            column.extend(p.stream_vars[req.k].sym for p in req.cs.ports)
             column.append(req.eps)
-        args = ca.reshape(ca.vertcat(*column), 2 * n + 1, len(items))
-        values = ca.vertsplit(_mean_function(n).map(len(items))(args).T)
-        out.extend((index, v) for (index, _), v in zip(items, values))
+        args = ca.reshape(ca.vertcat(*column), 2 * n + 1, len(sets))
+        values = ca.vertsplit(ca.vec(_means_function(n).map(len(sets))(args)))
+        for s, members in enumerate(sets):
+            ports = members[0][1].cs.ports
+            for index, req in members:
+                out.append((index, values[s * n + ports.index(req.port)]))
     return out
 
 
-_MEAN = {}
+_MEANS = {}
 
 
-def _mean_function(n):
-    """Function of [m_flow(n); h(n); eps] -> inflow-weighted mean of h, built once per n."""
-    if n not in _MEAN:
+def _means_function(n):
+    """Function of [m_flow(n); h(n); eps] -> for each port i, the inflow-weighted mean of
+    h over the other ports (Modelica's inStream at port i), built once per n."""
+    if n not in _MEANS:
         v = ca.SX.sym("v", 2 * n + 1)
-        num, den = _weighting_function(n)(v[:n], v[n:2 * n], v[2 * n])
-        _MEAN[n] = ca.Function("stream_mean", [v], [num / den])
-    return _MEAN[n]
+        m, h, eps = v[:n], v[n:2 * n], v[2 * n]
+        w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
+        wh = w * h
+        means = []
+        for i in range(n):
+            others = [j for j in range(n) if j != i]
+            # explicit sums over the others: (total - own) would cancel when port i
+            # supplies nearly everything
+            num = ca.sum1(ca.vertcat(*[wh[j] for j in others]))
+            den = ca.sum1(ca.vertcat(*[w[j] for j in others]))
+            means.append(num / den)
+        _MEANS[n] = ca.Function("stream_means", [v], [ca.vertcat(*means)])
+    return _MEANS[n]
 
 
 def _weighted_sums(ports, k, nominal):

@@ -27,13 +27,16 @@ class NonlinearSolver:
         # residual scale: row norms of the Jacobian at the guess are used per call
         self.G = ca.Function("G", [zeta, q], [gs])
         self.J = ca.Function("J", [zeta, q], [jac])
+        # a trial step may leave the domain (a square root of a negative pressure drop):
+        # that NaN is an outcome the fallbacks below handle, not a message for the user
         self.newton = ca.rootfinder("newton", "newton", self.G, {
-            "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False})
+            "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False,
+            "show_eval_warnings": False})
         # full Newton steps: the line search can stall on Q|Q| networks far from a
         # root (a step that first raises the residual, then converges quadratically)
         self.newton_full = ca.rootfinder("newton_full", "newton", self.G, {
             "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False,
-            "line_search": False})
+            "line_search": False, "show_eval_warnings": False})
         self._ls = None
         self._q, self._zeta, self._g = q, zeta, gs
 

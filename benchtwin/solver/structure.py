@@ -212,6 +212,12 @@ def structure(flat):
     targets = list(alg) + list(state_der)
     if solved_syms:
         solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
+    if targets and USE_CSE:
+        # substitution copies every subexpression it passes through, so terms shared
+        # between equations (a pipe's friction law in its flow and its heat balance)
+        # end up computed several times: merged again here (ladder: 51k -> 37k
+        # operations, which every residual and Jacobian evaluation pays)
+        targets = ca.vertsplit(ca.cse(ca.vertcat(*targets)))
     alg = targets[:len(alg)]
     ode = targets[len(alg):]
 
@@ -286,6 +292,9 @@ def structure(flat):
         flat=flat, parameter_decls=list(flat.parameters), unknowns=list(unknowns),
         z_init=z_init)
 
+
+#: merge common subexpressions of the final DAE (see :func:`structure`)
+USE_CSE = True
 
 #: algebraic loops at least this large are torn (explicit equations substituted)
 MIN_TORN_BLOCK = 64
