@@ -94,7 +94,10 @@ class Simulator:
         ta = grid[0]
         for tb in edges:
             while True:
-                idx = [i for i in range(k + 1, len(grid)) if grid[i] <= tb + 1e-12 * max(1, abs(tb))]
+                # output points after k up to tb (the grid is sorted): one binary search,
+                # not a Python pass over a crank-degree grid of thousands of points
+                end = int(np.searchsorted(grid, tb + 1e-12 * max(1, abs(tb)), side="right"))
+                idx = list(range(k + 1, max(end, k + 1)))
                 pts = np.concatenate([[ta], grid[idx]])
                 if pts[-1] < tb:
                     pts = np.append(pts, tb)
