@@ -11,7 +11,10 @@ tolerances and output grid. Flows are positive in the benchmark, so fluid
 enthalpy is carried upwind exactly; the components' smooth upwinding
 differs by about ``eps^2 / (4 m)`` of a flow, except in the far branches,
 which the header losses starve (1e-13 kg/s at 999 components, 1e-22 at
-2,999) and which carry no heat either way.
+2,999): there the regularized heat-exchanger capacity ``cp eps`` draws heat
+that the exact advection here does not bring in, and a starved radiator
+ends up to 2.4e-3 K below the air temperature after the 600 s run at 999
+components (benchtwin's stays at it); the flowing part agrees to 1e-5 K.
 
 The return header mixes in its enthalpy flows ``H_i = q_i T_ret_i``
 (``H_i = r_i T_rad_i + H_(i+1)``), not in its temperatures: written as

@@ -54,3 +54,35 @@ def test_engine_speed_agrees_across_benchtwin_casadi_and_scipy():
     assert abs(res["crankshaft.w"][-1] - ladder.ENGINE["w_start"]) > 0.05  # it does change
     np.testing.assert_allclose(res["crankshaft.w"][1:], w_hw, rtol=1e-5)
     np.testing.assert_allclose(w_sp[1:], w_hw, rtol=1e-4)  # solve_ivp includes t = 0
+
+
+def test_ladder_with_starved_far_branches_agrees_at_999_components():
+    """At 999 components the header losses starve the far radiator branches (flows of
+    1e-13 kg/s); the hand-written DAE mixes the return header in enthalpy flows, so it
+    integrates the whole warm-up there, and benchtwin ends in the same state wherever
+    coolant flows."""
+    n, rtol, t_end = ladder.branches_for(999), 1e-6, 600.0
+    grid = np.linspace(0.0, t_end, 61)
+    hw = handwritten.LadderDAE(n)
+    r = hw.z0[n:2 * n]  # branch flows of the network solved at the start (kg/s)
+    assert r[-1] < 1e-9 * r[0]  # the regime that broke the temperature form of the mixing
+    ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, rtol, rtol))
+    res = bt.simulate(ladder.cooling_ladder(n), t_end, t=grid, inputs=ladder.LADDER_INPUTS,
+                      rtol=rtol, atol=rtol)
+    rise = ref["jacket.T"] - ladder.T0
+    assert rise > 5.0
+    # both codes hold the local error to rtol T = 3e-4 K a step; over this smooth warm-up
+    # their global errors stay well below it
+    flowing = [k for k in ref if not k.startswith("rad")]
+    flowing += [f"rad{i}.T" for i in range(n) if r[i] > 100 * handwritten.EPS_M]
+    worst = max(abs(res.final(k) - ref[k]) for k in flowing)
+    assert worst < 1e-4, worst
+    # a starved radiator stays at the air temperature, up to what the regularized
+    # heat-exchanger capacity (cp eps) can draw from it over the run in the hand-written
+    # form, whose advection is not regularized: eps rise t / (rho V)
+    md, V = ladder.LADDER["medium"], ladder.LADDER["rad"]["V"]
+    drift = handwritten.EPS_M * rise * t_end / (md.rho0 * V)
+    for i in range(n):
+        if r[i] < 1e-9:
+            assert abs(ref[f"rad{i}.T"] - ladder.T0) < 1.5 * drift
+            assert abs(res.final(f"rad{i}.T") - ladder.T0) < 1.5 * drift
