@@ -65,6 +65,14 @@ def build_stages(make):
     return t, csys
 
 
+def flowing_states(hw, n, ref):
+    """Final states of the ladder that coolant reaches (every radiator carrying more than
+    100 times the regularization flow of the hand-written model)."""
+    r = hw.z0[n:2 * n]  # branch flows of the network solved at the start (kg/s)
+    keep = [k for k in ref if not k.startswith("rad")]
+    return keep + [f"rad{i}.T" for i in range(n) if r[i] > 100 * handwritten.EPS_M]
+
+
 def ladder_case(components, repeats, with_scipy):
     n = ladder.branches_for(components)
     grid = np.linspace(0.0, T_END, N_OUT)
@@ -87,7 +95,11 @@ def ladder_case(components, repeats, with_scipy):
         t["handwritten_simulate"] = median_time(lambda: hw.simulate(grid, ladder.LADDER_INPUTS,
                                                                     RTOL, ATOL), repeats)
         ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
-        t["diff_handwritten_K"] = max(abs(res.final(k) - v) for k, v in ref.items())
+        flowing = flowing_states(hw, n, ref)
+        t["diff_handwritten_K"] = max(abs(res.final(k) - ref[k]) for k in flowing)
+        # starved radiators (flow ~1e-13 kg/s): the two models regularize differently there
+        t["diff_handwritten_starved_K"] = max(
+            (abs(res.final(k) - ref[k]) for k in ref if k not in flowing), default=0.0)
     except RuntimeError as exc:  # the comparison fails, not benchtwin: say so, go on
         t["handwritten_error"] = str(exc).strip().splitlines()[-1][:200]
         print(f"ladder {components}: hand-written model failed: {t['handwritten_error']}")
@@ -99,7 +111,7 @@ def ladder_case(components, repeats, with_scipy):
             y = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL)
             fin = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).final(y)
             if ref is not None:
-                t["diff_scipy_K"] = max(abs(fin[k] - v) for k, v in ref.items())
+                t["diff_scipy_K"] = max(abs(fin[k] - ref[k]) for k in flowing)
         except Exception as exc:  # noqa: BLE001 - a failed reference is reported, not fatal
             t["scipy_error"] = str(exc).strip().splitlines()[-1][:200]
             print(f"ladder {components}: scipy model failed: {t['scipy_error']}")
@@ -191,7 +203,7 @@ def print_tables(lrows, erows, slope):
     print("\ncooling ladder (median simulate of repeats; seconds)")
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
-            "dT hw [K]")
+            "dT hw [K]", "starved")
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
@@ -201,7 +213,8 @@ def print_tables(lrows, erows, slope):
             fmt(r["build"]), fmt(r["first_simulate"]), fmt(r["simulate"]),
             fmt(r["resimulate_new_params"]), fmt(r.get("handwritten_simulate")), fmt(sc),
             fmt(ratio(r["simulate"], r.get("handwritten_simulate")), ".2f"),
-            fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"))))
+            fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
+            fmt(r.get("diff_handwritten_starved_K"), ".1e"))))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
     print("\nengine, crank-angle resolved (1 deg output), 1 s simulated (seconds)")
     head = ("cyl", "x", "build", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw",
