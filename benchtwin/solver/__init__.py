@@ -19,18 +19,19 @@ __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "Fla
            "StructuredDAE", "build", "simulate", "steady_state"]
 
 
-def build(system, compile_c=False):
+def build(system, compile_c=False, merge_common=False):
     """Flatten, analyse and compile ``system``; cached on the system object.
 
     ``compile_c=True`` also generates and compiles C code for the DAE through
     CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
-    more to build, faster steps for long runs.
+    more to build, faster steps for long runs. ``merge_common=True`` merges
+    common subexpressions (a longer build, cheaper residuals: for many runs).
     """
     cached = system.__dict__.get("_compiled")
     if cached is None:
         for child in system.children.values():
             child.check_balance()
-        cached = CompiledSystem(structure(flatten(system)))
+        cached = CompiledSystem(structure(flatten(system), merge_common=merge_common))
         system.__dict__["_compiled"] = cached
     if compile_c and getattr(cached, "compiled_library", None) is None:
         cached.compile_c()

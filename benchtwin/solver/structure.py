@@ -100,8 +100,16 @@ def describe_symbol(sym, decl=None):
 
 
 @gc_paused
-def structure(flat):
-    """Run the structural passes on ``flat``; return a :class:`StructuredDAE`."""
+def structure(flat, merge_common=None):
+    """Run the structural passes on ``flat``; return a :class:`StructuredDAE`.
+
+    ``merge_common=True`` merges common subexpressions of the final DAE
+    (default :data:`USE_CSE`): every residual evaluation gets cheaper (7 %
+    on the benchmark ladder) at a build cost that pays off after some 25
+    simulations, so it suits studies and calibration rather than one run.
+    """
+    if merge_common is None:
+        merge_common = USE_CSE
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
     decls = {v.sym.element_hash(): v for v in flat.variables}
@@ -212,7 +220,7 @@ def structure(flat):
     targets = list(alg) + list(state_der)
     if solved_syms:
         solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
-    if targets and USE_CSE:
+    if targets and merge_common:
         # substitution copies every subexpression it passes through, so terms shared
         # between equations (a pipe's friction law in its flow and its heat balance)
         # end up computed several times: merged again here (ladder: 51k -> 37k
@@ -293,8 +301,8 @@ def structure(flat):
         z_init=z_init)
 
 
-#: merge common subexpressions of the final DAE (see :func:`structure`)
-USE_CSE = True
+#: merge common subexpressions of the final DAE by default (see :func:`structure`)
+USE_CSE = False
 
 #: algebraic loops at least this large are torn (explicit equations substituted)
 MIN_TORN_BLOCK = 64

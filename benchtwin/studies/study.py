@@ -84,7 +84,7 @@ class Study:
 
     def __init__(self, system, cases, t_end, dt=None, t=None, inputs=None, metrics=None,
                  signals=None, directory=None, rtol=1e-6, atol=1e-8):
-        self.compiled = system if isinstance(system, CompiledSystem) else build(system)
+        self.compiled = system if isinstance(system, CompiledSystem) else build(system, merge_common=True)
         if not isinstance(cases, pd.DataFrame) or len(cases) == 0:
             raise InputError("a study needs a non-empty DataFrame of cases "
                              "(see benchtwin.studies.grid, latin_hypercube, random_draws, table)")
