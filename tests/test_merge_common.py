@@ -14,7 +14,7 @@ def _operations(sdae):
 
 
 def test_merged_dae_is_smaller_and_simulates_the_same():
-    plain = structure(flatten(cooling_loop.build()))
+    plain = structure(flatten(cooling_loop.build()), merge_common=False)
     merged = structure(flatten(cooling_loop.build()), merge_common=True)
     assert _operations(merged) < _operations(plain)
     grid = np.linspace(0.0, 600.0, 31)

@@ -19,13 +19,14 @@ __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "Fla
            "StructuredDAE", "build", "simulate", "steady_state"]
 
 
-def build(system, compile_c=False, merge_common=False):
+def build(system, compile_c=False, merge_common=None):
     """Flatten, analyse and compile ``system``; cached on the system object.
 
     ``compile_c=True`` also generates and compiles C code for the DAE through
     CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
-    more to build, faster steps for long runs. ``merge_common=True`` merges
-    common subexpressions (a longer build, cheaper residuals: for many runs).
+    more to build, faster steps for long runs. ``merge_common=False`` skips
+    merging common subexpressions (see :func:`structure`): the fastest build,
+    somewhat slower residuals.
     """
     cached = system.__dict__.get("_compiled")
     if cached is None:

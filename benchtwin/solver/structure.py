@@ -103,10 +103,10 @@ def describe_symbol(sym, decl=None):
 def structure(flat, merge_common=None):
     """Run the structural passes on ``flat``; return a :class:`StructuredDAE`.
 
-    ``merge_common=True`` merges common subexpressions of the final DAE
-    (default :data:`USE_CSE`): every residual evaluation gets cheaper (7 %
-    on the benchmark ladder) at a build cost that pays off after some 25
-    simulations, so it suits studies and calibration rather than one run.
+    ``merge_common`` merges common subexpressions of the final DAE (default
+    :data:`USE_CSE`, on): every residual evaluation gets cheaper (30 % on the
+    four-cylinder engine, 7 % on the benchmark ladder) for a longer build
+    (about 15 % of it on a large network); ``False`` builds fastest.
     """
     if merge_common is None:
         merge_common = USE_CSE
@@ -302,7 +302,7 @@ def structure(flat, merge_common=None):
 
 
 #: merge common subexpressions of the final DAE by default (see :func:`structure`)
-USE_CSE = False
+USE_CSE = True
 
 #: algebraic loops at least this large are torn (explicit equations substituted)
 MIN_TORN_BLOCK = 64
