@@ -190,3 +190,20 @@ def test_errors_name_the_instance():
         Pipe("p9", V=1e-3, K=1e9, UA=3.0)
     with pytest.raises(ParameterRangeError, match="rad_pipe: V"):
         Pipe("rad_pipe", V=0.0, K=1e9)
+
+
+def test_smooth_upwind_weights_keep_full_precision_for_reverse_flow():
+    # (m + sqrt(m^2 + eps^2)) / 2 at m = -0.6, eps = 1e-6 keeps ~4 digits; noise in this
+    # weight made reverse-flow enthalpies jump between sources and IDAS fail at rtol 1e-8
+    import casadi as ca
+    from benchtwin.library.thermofluid.interfaces import positive_part
+    from benchtwin.solver.flatten import inflow_weight
+    eps = 1e-6
+    for m in (-0.6, -3.0, -1e-3):
+        exact = eps * eps / (2.0 * (abs(m) + (m * m + eps * eps) ** 0.5))
+        assert float(positive_part(ca.DM(m), eps)) == pytest.approx(exact, rel=1e-13)
+        assert float(inflow_weight(ca.DM(-m), eps)) == pytest.approx(exact, rel=1e-13)
+    for m in (0.6, 1e-9, 0.0):  # the other branch: the plain formula, continuous at 0
+        plain = 0.5 * (m + (m * m + eps * eps) ** 0.5)
+        assert float(positive_part(ca.DM(m), eps)) == pytest.approx(plain, rel=1e-13)
+        assert float(inflow_weight(ca.DM(-m), eps)) == pytest.approx(plain, rel=1e-13)

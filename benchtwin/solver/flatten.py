@@ -372,7 +372,7 @@ def _means_function(n):
     if n not in _MEANS:
         v = ca.SX.sym("v", 2 * n + 1)
         m, h, eps = v[:n], v[n:2 * n], v[2 * n]
-        w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
+        w = inflow_weight(m, eps)
         wh = w * h
         means = []
         for i in range(n):
@@ -397,6 +397,19 @@ def _weighted_sums(ports, k, nominal):
 _WEIGHTING = {}
 
 
+def inflow_weight(m, eps):
+    """Smooth ``max(-m, 0)``, the flow a port supplies to its node (kg/s).
+
+    ``(sqrt(m^2 + eps^2) - m) / 2``, evaluated for ``m > 0`` (a port drawing from the
+    node) as ``eps^2 / (2 (sqrt(m^2 + eps^2) + m))``: the same number without the
+    cancellation that would leave it with a few significant digits. Noise in these
+    tiny weights made a reverse-flow enthalpy jump between its sources from one
+    Newton iteration to the next, and IDAS fail at tight tolerances.
+    """
+    s = ca.sqrt(m * m + eps * eps)
+    return ca.if_else(m <= 0, 0.5 * (s - m), 0.5 * eps * eps / (s + m))
+
+
 def _weighting_function(n):
     """CasADi Function of (m_flow[n], h[n], eps) -> (sum w h, sum w), built once per n.
 
@@ -405,7 +418,7 @@ def _weighting_function(n):
     """
     if n not in _WEIGHTING:
         m, h, eps = ca.SX.sym("m", n), ca.SX.sym("h", n), ca.SX.sym("eps")
-        w = 0.5 * (ca.sqrt(m * m + eps * eps) - m)  # smooth max(-m, 0): supplies the node
+        w = inflow_weight(m, eps)
         _WEIGHTING[n] = ca.Function("stream_weights", [m, h, eps],
                                     [ca.dot(w, h), ca.sum1(w)])
     return _WEIGHTING[n]
