@@ -46,6 +46,7 @@ def test_traced_equations_equal_direct_ones(example, monkeypatch):
 
 
 def test_library_classes_are_traced_and_replayed(monkeypatch):
+    monkeypatch.setattr(templates, "ENABLED", True)
     monkeypatch.setattr(templates, "_templates", {})
     calls = {"replayed": 0, "batches": 0}
     real = templates._replay_batch
@@ -106,7 +107,8 @@ class Tank(Component):
         return [der(self.T) == self.port.Q_flow / 100.0, self.port.T == self.T]
 
 
-def test_per_instance_constants_change_the_signature():
+def test_per_instance_constants_change_the_signature(monkeypatch):
+    monkeypatch.setattr(templates, "ENABLED", True)
     a, b = Gain("a", 2.0), Gain("b", 3.0)
     assert templates._signature(a) != templates._signature(b)
     assert templates._signature(a) == templates._signature(Gain("c", 2.0))
@@ -116,6 +118,7 @@ def test_per_instance_constants_change_the_signature():
 
 
 def test_foreign_symbols_and_events_are_not_replayed(monkeypatch):
+    monkeypatch.setattr(templates, "ENABLED", True)
     monkeypatch.setattr(templates, "_templates", {})
     s = Component("s")
     s.lead = Gain("lead", 1.0)
@@ -161,6 +164,7 @@ class Scaled(Component):
 def test_objects_named_by_identity_stay_alive_with_their_signature(monkeypatch):
     import gc
     import weakref
+    monkeypatch.setattr(templates, "ENABLED", True)
     monkeypatch.setattr(templates, "_templates", {})
     monkeypatch.setattr(templates, "_pinned", {})
     coefficient = Coefficient(2.0)
