@@ -23,22 +23,29 @@ class NonlinearSolver:
         self.scale = np.maximum(np.abs(np.asarray(w_scale, dtype=float)), 1e-12)
         zeta = ca.SX.sym("zeta", self.n)
         gs = ca.substitute(g, w, zeta * ca.DM(self.scale))
-        jac = ca.jacobian(gs, zeta)
-        # residual scale: row norms of the Jacobian at the guess are used per call
         self.G = ca.Function("G", [zeta, q], [gs])
-        self.J = ca.Function("J", [zeta, q], [jac])
         # a trial step may leave the domain (a square root of a negative pressure drop):
         # that NaN is an outcome the fallbacks below handle, not a message for the user
-        self.newton = ca.rootfinder("newton", "newton", self.G, {
-            "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False,
-            "show_eval_warnings": False})
-        # full Newton steps: the line search can stall on Q|Q| networks far from a
-        # root (a step that first raises the residual, then converges quadratically)
-        self.newton_full = ca.rootfinder("newton_full", "newton", self.G, {
-            "abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False,
-            "line_search": False, "show_eval_warnings": False})
+        self.newton = ca.rootfinder("newton", "newton", self.G, self._newton_options())
+        self._newton_full = None  # built when first needed: each rootfinder derives a Jacobian
         self._ls = None
         self._q, self._zeta, self._g = q, zeta, gs
+
+    @staticmethod
+    def _newton_options(**extra):
+        opts = {"abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 60, "error_on_fail": False,
+                "show_eval_warnings": False}
+        opts.update(extra)
+        return opts
+
+    @property
+    def newton_full(self):
+        """Newton with full steps: the line search can stall on Q|Q| networks far from a
+        root (a step that first raises the residual, then converges quadratically)."""
+        if self._newton_full is None:
+            self._newton_full = ca.rootfinder("newton_full", "newton", self.G,
+                                              self._newton_options(line_search=False))
+        return self._newton_full
 
     def _least_squares(self):
         if self._ls is None:
