@@ -86,3 +86,15 @@ def test_ladder_with_starved_far_branches_agrees_at_999_components():
         if r[i] < 1e-9:
             assert abs(ref[f"rad{i}.T"] - ladder.T0) < 1.5 * drift
             assert abs(res.final(f"rad{i}.T") - ladder.T0) < 1.5 * drift
+
+
+def test_starved_ladder_integrates_at_tight_tolerance():
+    """500 components at rtol 1e-8: the far branches carry ~1e-8 kg/s, set by pressure
+    differences near the pressures' rounding. A stream-mixing switch narrower than that
+    noise made the stagnant enthalpies jump between Newton iterations (IDA_CONV_FAIL some
+    seconds in); the run must finish and warm the coolant."""
+    n = 120
+    res = bt.simulate(ladder.cooling_ladder(n), 600.0, t=np.linspace(0.0, 600.0, 31),
+                      inputs=ladder.LADDER_INPUTS, rtol=1e-8, atol=1e-8)
+    assert min(res.final(f"rad{i}.m_flow") for i in range(n)) < 1e-6  # starved branches
+    assert res.final("jacket.T") - ladder.T0 > 5.0

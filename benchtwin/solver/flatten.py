@@ -287,6 +287,14 @@ def _signal_equations(cs, equations, interface):
     return [u]
 
 
+#: width of the smooth upwind switch of stream mixing, relative to the flow's nominal
+#: value (1e-4 kg/s for a coolant port). A narrower switch makes the mixed value of a
+#: nearly stagnant node respond as dh/dm ~ (h_a - h_b) / width to flow noise set by the
+#: rounding of the pressures (1e-11 kg/s in a starved branch): with 1e-6 that noise
+#: exceeded rtol 1e-8 on the enthalpies of a 500-component ladder, and IDAS's Newton
+#: could not converge. Flows above the width mix as exact upwinding to eps^2 / (4 m^2).
+MIXING_FLOW_SMALL = 1e-4
+
 #: connection sets up to this size mix exactly as Modelica's inStream (excluding the
 #: receiving port); larger ones share one mixed value, so a junction of n ports costs O(n)
 EXACT_MIXING_PORTS = 3
@@ -320,7 +328,7 @@ def _mixing(cs, port, k, cache):
                 (v, FlatEquation(den * v.sym - num, _set_name(cs), "stream mixing", "connection",
                                  False)))
         return cache[key].sym
-    return _ExactMix(cs, port, k, 1e-6 * port.flow_var.nominal)
+    return _ExactMix(cs, port, k, MIXING_FLOW_SMALL * port.flow_var.nominal)
 
 
 class _ExactMix:
@@ -390,7 +398,8 @@ def _weighted_sums(ports, k, nominal):
     """(sum w h, sum w) over ``ports``, w the smooth inflow into the node."""
     f = _weighting_function(len(ports))
     num, den = f(ca.vertcat(*[p.flow_var.sym for p in ports]),
-                 ca.vertcat(*[p.stream_vars[k].sym for p in ports]), 1e-6 * nominal)
+                 ca.vertcat(*[p.stream_vars[k].sym for p in ports]),
+                 MIXING_FLOW_SMALL * nominal)
     return num, den
 
 
