@@ -409,14 +409,16 @@ _WEIGHTING = {}
 def inflow_weight(m, eps):
     """Smooth ``max(-m, 0)``, the flow a port supplies to its node (kg/s).
 
-    ``(sqrt(m^2 + eps^2) - m) / 2``, evaluated for ``m > 0`` (a port drawing from the
-    node) as ``eps^2 / (2 (sqrt(m^2 + eps^2) + m))``: the same number without the
-    cancellation that would leave it with a few significant digits. Noise in these
-    tiny weights made a reverse-flow enthalpy jump between its sources from one
-    Newton iteration to the next, and IDAS fail at tight tolerances.
+    ``(sqrt(m^2 + eps^2) - m) / 2``, evaluated as ``eps^2 / (2 (sqrt(m^2 + eps^2) +
+    |m|)) + (|m| - m) / 2``: the same number, without the cancellation that leaves the
+    plain form a few significant digits for a port drawing from the node (m > 0), and
+    without a branch. Noise in these tiny weights made a reverse-flow enthalpy jump
+    between its sources from one Newton iteration to the next, and IDAS fail at tight
+    tolerances.
     """
-    s = ca.sqrt(m * m + eps * eps)
-    return ca.if_else(m <= 0, 0.5 * (s - m), 0.5 * eps * eps / (s + m))
+    a = ca.fabs(m)
+    # = (sqrt(m^2 + eps^2) - |m|)/2 + (|m| - m)/2, the first term as eps^2/(2 (sqrt + |m|))
+    return 0.5 * eps * eps / (ca.sqrt(m * m + eps * eps) + a) + 0.5 * (a - m)
 
 
 def _weighting_function(n):

@@ -32,13 +32,13 @@ def smooth_abs(x, eps):
 def positive_part(m, eps=M_FLOW_SMALL):
     """Smooth ``max(m, 0)``: ``(m + sqrt(m^2 + eps^2)) / 2``; error below ``eps^2 / (4 |m|)``.
 
-    For ``m < 0`` it is evaluated as ``eps^2 / (2 (sqrt(m^2 + eps^2) - m))``, the same
-    number without the cancellation that leaves ``(m + sqrt(...))`` with a few
-    significant digits: that noise, in the weight of a reverse flow, made an
-    enthalpy switch between its upstream values from one Newton step to the next.
+    Evaluated as ``eps^2 / (2 (sqrt(m^2 + eps^2) + |m|)) + (m + |m|) / 2``, the same
+    number without the cancellation that leaves ``(m + sqrt(...))`` a few significant
+    digits for ``m < 0``: that noise, in the weight of a reverse flow, made an enthalpy
+    switch between its upstream values from one Newton step to the next.
     """
-    s = smooth_abs(m, eps)
-    return ca.if_else(m >= 0, 0.5 * (m + s), 0.5 * eps * eps / (s - m))
+    a = ca.fabs(m) if isinstance(m, (ca.SX, ca.MX, ca.DM)) else abs(m)
+    return 0.5 * eps * eps / (smooth_abs(m, eps) + a) + 0.5 * (m + a)
 
 
 def quadratic_loss(K, Q, Q_small=V_FLOW_SMALL):
