@@ -23,12 +23,32 @@ class EventInfo:
     direction: int
 
 
-@dataclass
 class EquationInfo:
-    text: str
+    """One algebraic equation as text, for messages; printed on first use.
+
+    Printing every residual of a 10,000-component system costs a quarter of a
+    second, and only an error message ever reads one. Pickling prints it.
+    """
+
+    __slots__ = ("_equation", "_text")
+
+    def __init__(self, equation=None, text=None):
+        self._equation, self._text = equation, text
+
+    @property
+    def text(self):
+        if self._text is None:
+            self._text = self._equation.describe()
+        return self._text
 
     def describe(self):
         return self.text
+
+    def __getstate__(self):
+        return {"text": self.text}
+
+    def __setstate__(self, state):
+        self._equation, self._text = None, state["text"]
 
 
 @dataclass
@@ -69,13 +89,22 @@ class SystemInfo:
 
 def system_info(s):
     """The :class:`SystemInfo` of a StructuredDAE."""
-    ranges = [(getattr(d.owner, "label", "?"), d.name, d.unit, d.min, d.max)
-              for d in s.parameter_decls]
+    ranges = [(_owner_label(d), d.name, d.unit, d.min, d.max) for d in s.parameter_decls]
     return SystemInfo(
         s.name, list(s.x_paths), s.x_start, s.x_nominal, list(s.z_paths), s.z_start,
         s.z_nominal, list(s.p_paths), s.p_values, s.n_parameters, ranges, list(s.u_paths),
         s.u_start, dict(s.units), [EventInfo(e.origin, e.label, e.direction) for e in s.events],
-        [EquationInfo(e.describe()) for e in s.alg_origins], dict(s.stats))
+        [EquationInfo(e) for e in s.alg_origins], dict(s.stats))
+
+
+def _owner_label(decl):
+    """How errors name a parameter's component: its path without the parameter's name
+    (read from the flattened path; walking up the tree for each of 30,000 parameters
+    cost a fifth of a second)."""
+    path = decl.path or ""
+    if "." in path:
+        return path.rsplit(".", 1)[0]
+    return getattr(decl.owner, "label", "?")
 
 
 #: sparse linear solver inside IDAS/CVODES Newton steps (CasADi plugin name). CasADi's
