@@ -7,7 +7,9 @@ here in domain terms: each connected network of a domain with
 ``needs_reference`` must contain a reference port.
 """
 
-import networkx as nx
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from ..components.ports import Port
 from ..errors import NetworkReferenceError
@@ -15,16 +17,17 @@ from ..errors import NetworkReferenceError
 
 def check_references(flat):
     """Raise :class:`NetworkReferenceError` for a network with no reference."""
-    g = nx.Graph()
+    nodes = {}  # connection set index -> node number
     set_of = {}
     for k, cs in enumerate(flat.sets):
         port = cs.ports[0]
         if isinstance(port, Port) and port.domain.needs_reference:
-            g.add_node(k)
+            nodes[k] = len(nodes)
             for p in cs.ports:
                 set_of[id(p)] = k
-    if g.number_of_nodes() == 0:
+    if not nodes:
         return
+    rows, cols = [], []
     for comp in flat.components:
         circuits = getattr(comp, "circuits", None)
         groups = circuits if circuits else [list(comp.ports)]
@@ -32,8 +35,15 @@ def check_references(flat):
             ks = [set_of[id(comp.ports[n])] for n in group
                   if n in comp.ports and id(comp.ports[n]) in set_of]
             for a, b in zip(ks, ks[1:]):
-                g.add_edge(a, b)
-    networks = [sorted(c) for c in nx.connected_components(g)]
+                rows.append(nodes[a])
+                cols.append(nodes[b])
+    n = len(nodes)
+    graph = coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    members = {}
+    for k, node in nodes.items():  # in increasing k: networks ordered by their first set
+        members.setdefault(label[node], []).append(k)
+    networks = list(members.values())
     if len(networks) > 0 and any(_has_reference(flat, n) for n in networks):
         for n in networks:
             if not _has_reference(flat, n):
