@@ -251,8 +251,7 @@ def _trace(comp):
     if changed or len(comp._events) != n_events or not equations:
         return equations, None
     keys, syms = _own_symbols(comp)
-    new_instreams = list(comp._instreams.values())[n_instreams:]
-    instream_keys = _instream_keys(comp)[n_instreams:]
+    instream_keys = _instream_keys(comp)[n_instreams:]  # made by equations(): replayed
     syms += [ins.sym for ins in comp._instreams.values()]
     derivatives = _derivative_entries(comp, keys)
     syms += [s for _, _, s in derivatives]
@@ -261,7 +260,6 @@ def _trace(comp):
     inputs = ca.vertcat(*syms)
     if not _uses_only(residuals, inputs):
         return equations, None
-    del new_instreams  # replay re-creates them from instream_keys
     function = ca.Function("template", [inputs], [residuals])
     labels = [e.label for e in equations]
     aliases = _alias_forms(equations, syms, n_unknowns=len(keys))
