@@ -184,7 +184,8 @@ def structure(flat, merge_common=None):
     solved_syms, solved_exprs = [], []
     keep_eq, keep_var = [], []
     chain_syms, chain_exprs, fill_kept = [], [], []  # every solvable block, in BLT order
-    fill = _FillTracker(rows, incidence(res, [s.sym for s in states]))
+    fill = _FillTracker(rows, incidence(res, [s.sym for s in states]),
+                        [_is_stream(u) for u in unknowns])
     solved = {}  # unknown index -> (symbol, expression), in BLT order
     pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
@@ -310,6 +311,13 @@ MIN_TORN_BLOCK = 64
 #: most unknowns and states an expression may depend on after symbolic substitution;
 #: wider ones stay algebraic, so every row of the DAE Jacobian stays short (few colours)
 MAX_FILL = 16
+#: the same for a stream value (an enthalpy carried by a flow): the smooth upwinding makes
+#: every mixed enthalpy depend on its neighbours both ways, so substituting them along a
+#: header fills the radiator rows with the whole neighbourhood; kept algebraic instead
+#: (ladder: Jacobian rows of 3-10 entries, simulate 15-25 % faster at 299-999 components).
+#: This needs the cancellation-free upwind weights: with noisy weights a kept enthalpy
+#: jumped between its sources and IDAS failed at rtol 1e-8.
+MAX_STREAM_FILL = 4
 #: most states such an expression may depend on
 MAX_STATE_FILL = 256
 
@@ -324,8 +332,9 @@ class _FillTracker:
     capped, so the bookkeeping is linear in the number of incidences.
     """
 
-    def __init__(self, rows, state_rows):
+    def __init__(self, rows, state_rows, stream=None):
         self.rows, self.state_rows = rows, state_rows
+        self.stream = stream or [False] * (max((j for r in rows for j in r), default=-1) + 1)
         self.deps = {}  # solved unknown -> set of kept unknowns j and states (-1 - k)
 
     def may_solve(self, b):
@@ -343,7 +352,8 @@ class _FillTracker:
             n_states = sum(1 for j in out if j < 0)
             # chains of algebraic unknowns are what fills the Jacobian in; a sum over
             # many states (the torques of 16 cylinders on one crankshaft) is one dense row
-            if len(out) - n_states > MAX_FILL or n_states > MAX_STATE_FILL:
+            cap = MAX_STREAM_FILL if any(self.stream[j] for j in own) else MAX_FILL
+            if len(out) - n_states > cap or n_states > MAX_STATE_FILL:
                 return False
         self._pending = out
         return True
@@ -485,6 +495,11 @@ def _only_parameters(expr, param_hashes):
     if expr.is_constant():
         return True
     return all(s.element_hash() in param_hashes for s in ca.symvar(expr))
+
+
+def _is_stream(sym):
+    d = lookup(sym)
+    return bool(getattr(d, "is_stream", False))
 
 
 def _derivatives_used(residuals, decls):
