@@ -24,10 +24,11 @@ from benchtwin.library.engine import Crankshaft, DynamicBrake, SimplifiedEngine
 from benchtwin.library.mechanical import SpeedSensor
 
 try:  # the bench of the step-loading example: as a package module, or from a script
-    from .engine_step_loading import J, N0, P0, PI_FR, PI_MAX, V_D, W0, friction_part
+    from .engine_step_loading import (J, N0, P0, PI_FR, PI_MAX, V_D, W0, friction_part,
+                                      traction_power)
 except ImportError:
     from benchtwin.examples.engine_step_loading import (J, N0, P0, PI_FR, PI_MAX, V_D, W0,
-                                                        friction_part)
+                                                        friction_part, traction_power)
 
 W_SYNC = 0.95 * W0                       # rad/s, brake supply frequency
 LOAD_TIMES = [0.0, 8.0, 14.0, 20.0]      # s
@@ -67,11 +68,6 @@ def build():
 
 def run(**kw):
     return simulate(build(), T_END, dt=0.01, rtol=1e-8, atol=1e-8, **kw)
-
-
-def traction_power(res):
-    """Indicated minus friction power (W)."""
-    return res["engine.P"] - res["friction.tau"] * res["crankshaft.w"]
 
 
 def table(res):
