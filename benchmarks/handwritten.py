@@ -31,8 +31,9 @@ import math
 import casadi as ca
 import numpy as np
 
-from ladder import ENGINE, LADDER, T0, engine_diagram
+from ladder import ENGINE, LADDER, T0, engine_diagram, final_states
 
+from benchtwin.library.engine.cylinder_diagram import piecewise_linear
 from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
 
 G_N = 9.81
@@ -135,24 +136,17 @@ class LadderDAE:
 
     def final(self, xf):
         """Final values by benchtwin path, for comparison."""
-        n = self.n
-        x = xf[:, -1]
-        out = {"jacket.T_block": x[0], "jacket.T": x[1], "bypass.T": x[2 + 2 * n],
-               "ret_pipe.T": x[3 + 2 * n]}
-        out.update({f"seg{i}.T": x[2 + i] for i in range(n)})
-        out.update({f"rad{i}.T": x[2 + n + i] for i in range(n)})
-        return out
+        return final_states(xf[:, -1], self.n)
+
+    def flowing(self, ref):
+        """Paths of ``ref`` that coolant reaches: every state but the radiators carrying
+        less than 100 times the regularization flow at the start."""
+        r = self.z0[self.n:2 * self.n]  # branch flows of the network solved at the start
+        keep = [k for k in ref if not k.startswith("rad")]
+        return keep + [f"rad{i}.T" for i in range(self.n) if r[i] > 100 * EPS_M]
 
 
 # -- engine ------------------------------------------------------------------------------
-
-def _piecewise(s, xs, ys):
-    out = ca.SX(float(ys[0]))
-    for i in range(len(xs) - 1):
-        dx = xs[i + 1] - xs[i]
-        out += (ys[i + 1] - ys[i]) / dx * ca.fmin(ca.fmax(s - xs[i], 0.0), dx)
-    return out
-
 
 class EngineODE:
     """``n_cyl`` diagram cylinders on one shaft: states ``w`` (rad/s) and ``theta`` (rad)."""
@@ -176,7 +170,7 @@ class EngineODE:
             dx = r * sn * (1 + lam * cs / root)          # piston travel per crank angle
             phi = ca.fmod(ca.fmod(th, 4 * math.pi) + 4 * math.pi, 4 * math.pi)
             k = ca.floor(phi / math.pi)
-            pd = [_piecewise(s_rel, *tables[name]) for name in strokes]
+            pd = [piecewise_linear(s_rel, *tables[name]) for name in strokes]
             p_diag = ca.if_else(k < 1, pd[0], ca.if_else(k < 2, pd[1],
                                                          ca.if_else(k < 3, pd[2], pd[3])))
             tau = tau + (g * p_diag - 1.0e5) * A * dx

@@ -64,6 +64,17 @@ def branches_for(components):
     return max(1, round((components - 7) / 4))
 
 
+def final_states(x, n):
+    """Final values by benchtwin path from a state vector laid out as the hand-written and
+    scipy versions lay it out: ``[T_block, T_jacket, T_seg (n), T_rad (n), T_bypass,
+    T_return_pipe]`` (K)."""
+    out = {"jacket.T_block": x[0], "jacket.T": x[1], "bypass.T": x[2 + 2 * n],
+           "ret_pipe.T": x[3 + 2 * n]}
+    out.update({f"seg{i}.T": x[2 + i] for i in range(n)})
+    out.update({f"rad{i}.T": x[2 + n + i] for i in range(n)})
+    return out
+
+
 def cooling_ladder(n):
     """The cooling manifold with ``n`` series segments and ``n`` radiator branches."""
     P, md = LADDER, LADDER["medium"]

@@ -65,14 +65,6 @@ def build_stages(make):
     return t, csys
 
 
-def flowing_states(hw, n, ref):
-    """Final states of the ladder that coolant reaches (every radiator carrying more than
-    100 times the regularization flow of the hand-written model)."""
-    r = hw.z0[n:2 * n]  # branch flows of the network solved at the start (kg/s)
-    keep = [k for k in ref if not k.startswith("rad")]
-    return keep + [f"rad{i}.T" for i in range(n) if r[i] > 100 * handwritten.EPS_M]
-
-
 def ladder_case(components, repeats, with_scipy):
     n = ladder.branches_for(components)
     grid = np.linspace(0.0, T_END, N_OUT)
@@ -95,7 +87,7 @@ def ladder_case(components, repeats, with_scipy):
         t["handwritten_simulate"] = median_time(lambda: hw.simulate(grid, ladder.LADDER_INPUTS,
                                                                     RTOL, ATOL), repeats)
         ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
-        flowing = flowing_states(hw, n, ref)
+        flowing = hw.flowing(ref)
         t["diff_handwritten_K"] = max(abs(res.final(k) - ref[k]) for k in flowing)
         # starved radiators (flow ~1e-13 kg/s): the two models regularize differently there
         t["diff_handwritten_starved_K"] = max(

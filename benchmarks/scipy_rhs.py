@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 from scipy.sparse import csc_matrix, lil_matrix
 from scipy.sparse.linalg import spsolve
 
-from ladder import ENGINE, LADDER, T0, engine_diagram
+from ladder import ENGINE, LADDER, T0, engine_diagram, final_states
 
 G_N = 9.81
 EPS_Q = 1e-6
@@ -188,13 +188,7 @@ class LadderRHS:
         return sol.y
 
     def final(self, y):
-        n = self.n
-        x = y[:, -1]
-        out = {"jacket.T_block": x[0], "jacket.T": x[1], "bypass.T": x[2 + 2 * n],
-               "ret_pipe.T": x[3 + 2 * n]}
-        out.update({f"seg{i}.T": x[2 + i] for i in range(n)})
-        out.update({f"rad{i}.T": x[2 + n + i] for i in range(n)})
-        return out
+        return final_states(y[:, -1], self.n)
 
 
 class EngineRHS:

@@ -73,9 +73,7 @@ def test_ladder_with_starved_far_branches_agrees_at_999_components():
     assert rise > 5.0
     # both codes hold the local error to rtol T = 3e-4 K a step; over this smooth warm-up
     # their global errors stay well below it
-    flowing = [k for k in ref if not k.startswith("rad")]
-    flowing += [f"rad{i}.T" for i in range(n) if r[i] > 100 * handwritten.EPS_M]
-    worst = max(abs(res.final(k) - ref[k]) for k in flowing)
+    worst = max(abs(res.final(k) - ref[k]) for k in hw.flowing(ref))
     assert worst < 1e-4, worst
     # a starved radiator stays at the air temperature, up to what the regularized
     # heat-exchanger capacity (cp eps) can draw from it over the run in the hand-written
