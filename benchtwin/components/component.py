@@ -290,6 +290,16 @@ class Component:
         return f"<{type(self).__name__} {self.label}>"
 
 
+def component_at(system, path):
+    """The component at dotted ``path`` below ``system`` ('' is the system), or None."""
+    comp = system
+    for name in path.split(".") if path else ():
+        comp = comp.children.get(name)
+        if comp is None:
+            return None
+    return comp
+
+
 def set_parameters(system, values, where=None):
     """Set parameter values by path below ``system``, range-checked.
 
@@ -299,10 +309,8 @@ def set_parameters(system, values, where=None):
     """
     for key, value in values.items():
         path = key.replace("__", ".")
-        *names, pname = path.split(".")
-        comp = system
-        for n in names:
-            comp = comp.children.get(n) if comp is not None else None
+        owner, _, pname = path.rpartition(".")
+        comp = component_at(system, owner)
         decl = comp.parameters.get(pname) if comp is not None else None
         if decl is None:
             params = [d.path or d.name for c in system.walk() for d in c.parameters.values()][:8]

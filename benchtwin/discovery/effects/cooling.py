@@ -6,6 +6,7 @@ wear, hoses with a heat port option for heat loss, a thermostat option at
 the engine outlet.
 """
 
+from ...components.component import component_at
 from ..model import Free
 from .base import Attachment, Effect, accepts_option, connected_to, find_components, \
     parameter_value
@@ -56,24 +57,23 @@ class RadiatorFouling(Effect):
                "heat rejection drops and the loop runs hotter at every load")
     signals = ("temperature",)
 
-    def attach(self, subject):
+    def _radiator(self, subject):
         found = [(p, c) for p, c in find_components(subject.nominal, ["Radiator"])
                  if "UA" in c.parameters]
-        if not found:
-            return None
-        path, _ = found[0]
-        return Attachment(f"{path}: conductance {path}.UA", [path])
+        return found[0] if found else (None, None)
+
+    def attach(self, subject):
+        path, _ = self._radiator(subject)
+        return None if path is None else Attachment(f"{path}: conductance {path}.UA", [path])
 
     def free(self, subject, info):
-        path, comp = [(p, c) for p, c in find_components(subject.nominal, ["Radiator"])
-                      if "UA" in c.parameters][0]
+        path, comp = self._radiator(subject)
         ua = parameter_value(comp, "UA")
         return [Free(f"{path}.UA", value=0.9 * ua, scale=ua, lower=0.05 * ua, upper=ua,
                      owner=self.id, unit="W/K", description="fouled conductance")]
 
     def readout(self, values, subject):
-        path, comp = [(p, c) for p, c in find_components(subject.nominal, ["Radiator"])
-                      if "UA" in c.parameters][0]
+        path, comp = self._radiator(subject)
         clean = parameter_value(comp, "UA")
         ua = values.get(f"{path}.UA", clean)
         return {"fouling_fraction": 1.0 - ua / clean,
@@ -163,7 +163,7 @@ class AirRecirculation(Effect):
                 continue
             for other in connected_to(system, rad.ports["T_air"]):
                 owner = other.rsplit(".", 1)[0]
-                comp = _component(system, owner)
+                comp = component_at(system, owner)
                 if comp is not None and "T" in comp.parameters:
                     return path, owner, comp
         return None, None, None
@@ -185,15 +185,6 @@ class AirRecirculation(Effect):
         _, owner, comp = self._source(subject)
         T = parameter_value(comp, "T")
         return {"dT_air_K": values.get(f"{owner}.T", T) - T}
-
-
-def _component(system, path):
-    comp = system
-    for name in path.split("."):
-        comp = comp.children.get(name)
-        if comp is None:
-            return None
-    return comp
 
 
 EFFECTS = [Thermostat(), RadiatorFouling(), PumpWear(), PipeHeatLoss(), AirRecirculation()]
