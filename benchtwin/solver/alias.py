@@ -102,8 +102,9 @@ def _hinted_pair(hint, unknown_hashes):
     return (a, ha), (b, hb), rel
 
 
-def _alias_pair(res, unknown_hashes):
-    """(a, b, rel) if ``res`` is ``a - b`` or ``a + b``, so that ``a = rel * b``."""
+def alias_form(res):
+    """``(a, b, rel)`` if ``res`` reads ``a - b`` or ``a + b`` of two symbols, so that
+    ``a = rel * b``; else None."""
     if res.is_op(ca.OP_SUB):
         rel = 1.0
     elif res.is_op(ca.OP_ADD):
@@ -113,7 +114,10 @@ def _alias_pair(res, unknown_hashes):
     a, b = res.dep(0), res.dep(1)
     if not (a.is_symbolic() and b.is_symbolic()):
         return None
-    ha, hb = a.element_hash(), b.element_hash()
-    if ha == hb or ha not in unknown_hashes or hb not in unknown_hashes:
-        return None
-    return (a, ha), (b, hb), rel
+    return a, b, rel
+
+
+def _alias_pair(res, unknown_hashes):
+    """The pair of ``res`` if it is an alias of two unknowns (see :func:`alias_form`)."""
+    form = alias_form(res)
+    return None if form is None else _hinted_pair(form, unknown_hashes)

@@ -332,9 +332,9 @@ class _FillTracker:
     capped, so the bookkeeping is linear in the number of incidences.
     """
 
-    def __init__(self, rows, state_rows, stream=None):
+    def __init__(self, rows, state_rows, stream):
         self.rows, self.state_rows = rows, state_rows
-        self.stream = stream or [False] * (max((j for r in rows for j in r), default=-1) + 1)
+        self.stream = stream  # per unknown: is it a stream value (MAX_STREAM_FILL applies)
         self.deps = {}  # solved unknown -> set of kept unknowns j and states (-1 - k)
 
     def may_solve(self, b):

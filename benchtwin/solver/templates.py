@@ -30,6 +30,7 @@ import casadi as ca
 from ..components.component import Equation, as_equations
 from ..components.ports import Port, SignalPort
 from ..components.variables import derivative_symbol, lookup, time
+from .alias import alias_form
 
 ENABLED = os.environ.get("BENCHTWIN_NO_TEMPLATES", "") in ("", "0")
 
@@ -277,19 +278,16 @@ def _alias_forms(equations, syms, n_unknowns):
     index = {s.element_hash(): k for k, s in enumerate(syms)}
     out = []
     for e in equations:
-        r = e.residual
-        if not (r.is_op(ca.OP_SUB) or r.is_op(ca.OP_ADD)):
+        form = alias_form(e.residual)
+        if form is None:
             out.append(False)
             continue
-        a, b = r.dep(0), r.dep(1)
-        if not (a.is_symbolic() and b.is_symbolic()):
-            out.append(False)
-            continue
+        a, b, rel = form
         i, j = index.get(a.element_hash()), index.get(b.element_hash())
         if i is None or j is None or i >= n_unknowns or j >= n_unknowns:
             out.append(None)  # an instream placeholder, a derivative: let alias look
             continue
-        out.append((i, j, 1.0 if r.is_op(ca.OP_SUB) else -1.0))
+        out.append((i, j, rel))
     return out
 
 
