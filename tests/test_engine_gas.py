@@ -98,8 +98,13 @@ def closed_cylinder(theta_start=180.0, gas=CONST, **kw):
                              lift_exhaust=0.0, d_intake=0.031, d_exhaust=0.027, k_woschni=0.0,
                              gas=GasMixture(gas, gas), p_start=1e5, T_start=300.0,
                              xb_start=0.0, **kw)
-    s.inlet = GasBoundary("inlet", p=1e5, T=300.0, gas=gas)
-    s.outlet = GasBoundary("outlet", p=1e5, T=300.0, gas=gas)
+    return on_bench(s, gas=gas)
+
+
+def on_bench(s, **gas):
+    """``s.cyl`` between 1 bar / 300 K boundaries, driven at W, its wall at 400 K."""
+    s.inlet = GasBoundary("inlet", p=1e5, T=300.0, **gas)
+    s.outlet = GasBoundary("outlet", p=1e5, T=300.0, **gas)
     s.bench = ConstantSpeed("bench", w_fixed=W)
     s.block = FixedTemperature("block", T=400.0)
     bt.connect(s.cyl.intake, s.inlet.port)
@@ -284,15 +289,7 @@ def test_diagram_cylinder_work_equals_loop_integral_of_its_diagram():
     d = IndicatorDiagram.ideal_otto(10.0, p1=1.0e5, p3_over_p2=3.0, gamma=1.35)
     s = bt.Component("diag")
     s.cyl = DiagramCylinder("cyl", **GEOMETRY, diagram=d, p_crankcase=0.0)
-    s.inlet = GasBoundary("inlet", p=1e5, T=300.0)
-    s.outlet = GasBoundary("outlet", p=1e5, T=300.0)
-    s.bench = ConstantSpeed("bench", w_fixed=W)
-    s.block = FixedTemperature("block", T=400.0)
-    bt.connect(s.cyl.intake, s.inlet.port)
-    bt.connect(s.cyl.exhaust, s.outlet.port)
-    bt.connect(s.cyl.flange, s.bench.flange)
-    bt.connect(s.cyl.wall, s.block.port)
-    res = bt.simulate(s, CYCLE_S, dt=CYCLE_S / 7200, inputs={"cyl.g": 0.7}, rtol=1e-10,
+    res = bt.simulate(on_bench(s), CYCLE_S, dt=CYCLE_S / 7200, inputs={"cyl.g": 0.7}, rtol=1e-10,
                       atol=1e-12)
     work = np.trapezoid(res["cyl.tau_gas"], res["cyl.theta"])
     expected = 0.7 * d.work(**{k: GEOMETRY[k] for k in GEOMETRY})
