@@ -118,3 +118,26 @@ def test_bad_inputs_are_named():
         bt.simulate(s, 1.0, inputs={"heat.Q": 1.0})
     with pytest.raises(InputError, match="increase strictly"):
         bt.Table([0.0, 2.0, 1.0], [1.0, 2.0, 3.0])
+
+
+class FiniteEscape(Component):
+    """der(x) = x^2 from x(0) = 1: x = 1 / (1 - t) leaves every bound at t = 1 s."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.x = self.variable("x", start=1.0)
+
+    def equations(self):
+        return [der(self.x) == self.x ** 2]
+
+
+def test_integrator_failure_is_a_simulation_error_with_the_span():
+    from benchtwin.errors import SimulationError
+    s = Component("escape_sys")
+    s.body = FiniteEscape("body")
+    with pytest.raises(SimulationError) as info:
+        bt.simulate(s, 2.0, dt=0.5)
+    assert "between t = 0 s and 2 s" in str(info.value)
+    # before the escape time the solution is the closed form
+    res = bt.simulate(s, 0.9, dt=0.3, rtol=1e-10, atol=1e-12)
+    assert np.allclose(res["body.x"], 1.0 / (1.0 - res.t), rtol=1e-7)

@@ -41,7 +41,28 @@ def algebraic_solver(csys):
 
 
 def consistent_initial(csys, x0, z_guess, p, u0, t0, tol=1e-8):
-    """Solve the algebraic unknowns at ``t0``; return ``(z0, InitReport)``."""
+    """Solve the algebraic unknowns at ``t0``; return ``(z0, InitReport)``.
+
+    The last solution is remembered on ``csys``: the same states, guess,
+    parameters, inputs and time give it back without a new Newton solve
+    (a repeated simulation paid a fifth of its time here; 999-component
+    ladder, 21 ms of 110). Anything different is solved afresh, so the
+    result never depends on what was simulated before.
+    """
+    key = _memo_key(x0, z_guess, p, u0, t0, tol)
+    memo = getattr(csys, "_init_memo", None)
+    if memo is not None and memo[0] == key:
+        return memo[1].copy(), memo[2]
+    z0, report = _solve_initial(csys, x0, z_guess, p, u0, t0, tol)
+    csys._init_memo = (key, z0.copy(), report)
+    return z0, report
+
+
+def _memo_key(*values):
+    return tuple(np.asarray(v, dtype=float).tobytes() for v in values)
+
+
+def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     s = csys.info
     report = InitReport(t0, dict(zip(s.x_paths, map(float, x0))),
                         inputs=dict(zip(s.u_paths, map(float, u0))))

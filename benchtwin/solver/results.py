@@ -17,12 +17,17 @@ class Result:
         self._values = values if callable(values) else np.asarray(values)
         self._direct = direct or {}
         self.paths = list(paths)
-        self._index = {p: k for k, p in enumerate(self.paths)}
+        self._index_map = None  # path -> row, built on first lookup by name
         self.units = units
         self.parameters = parameters
         self.init = init_report
         self.events = events
         self.stats = stats or {}
+
+    def _index(self):
+        if self._index_map is None:
+            self._index_map = {p: k for k, p in enumerate(self.paths)}
+        return self._index_map
 
     def __getitem__(self, path):
         if path in ("time", "t"):
@@ -30,7 +35,7 @@ class Result:
         if path in self._direct:
             return self._direct[path]
         try:
-            k = self._index[path]
+            k = self._index()[path]
         except KeyError:
             close = [p for p in self.paths if path.split(".")[-1] in p][:6]
             raise KeyError(f"no variable {path!r} in the result; similar: {close}") from None
@@ -39,7 +44,7 @@ class Result:
         return self._values[k]
 
     def __contains__(self, path):
-        return path in self._index
+        return path in self._index()
 
     def final(self, path):
         """Value of ``path`` at the last time point."""

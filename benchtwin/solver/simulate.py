@@ -18,6 +18,30 @@ from .inputs import make_signals
 from .results import Result
 
 
+def call_into_numpy(f, args, outputs):
+    """Evaluate CasADi Function ``f`` on numpy ``args`` ({input name: array}); return
+    {output name: 2-D array} for the named ``outputs``.
+
+    CasADi writes straight into the numpy arrays (a function buffer): converting
+    a returned DM element by element cost 5 ms for the 2,000 unknowns of a
+    999-component ladder on 61 output points, twenty times the copy.
+    """
+    buf, evaluate = f.buffer()
+    keep = []
+    for name, value in args.items():
+        a = np.ascontiguousarray(value, dtype=float).ravel()
+        keep.append(a)
+        buf.set_arg(f.index_in(name), memoryview(a))
+    out = {}
+    for name in outputs:
+        k = f.index_out(name)
+        # column-major, as CasADi stores a dense matrix
+        out[name] = np.zeros(f.size_out(k), order="F")
+        buf.set_res(k, memoryview(out[name].reshape(-1, order="F")))
+    evaluate()
+    return out
+
+
 class Simulator:
     """Simulate a compiled system many times without rebuilding it.
 
@@ -170,7 +194,7 @@ class Simulator:
         if self.c.nz:
             args["z0"] = z
         try:
-            sol = F(**args)
+            sol = call_into_numpy(F, args, ("xf", "zf") if self.c.nz else ("xf",))
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
             raise SimulationError(
@@ -178,9 +202,8 @@ class Simulator:
                 f"{msg[-1] if msg else exc}",
                 hint="tighten or loosen rtol/atol, check parameters for unphysical values, "
                      "or give max_step") from None
-        # DM.full() copies in one block; np.array(DM) goes element by element
-        xs = sol["xf"].full().reshape(self.c.nx, -1)
-        zs = sol["zf"].full().reshape(self.c.nz, -1) if self.c.nz else np.zeros((0, xs.shape[1]))
+        xs = sol["xf"]
+        zs = sol["zf"] if self.c.nz else np.zeros((0, xs.shape[1]))
         if not np.all(np.isfinite(xs)):
             raise SimulationError(f"the solution became NaN or infinite near t = {pts[0]:.6g} s",
                                   hint="check parameters and start values")
