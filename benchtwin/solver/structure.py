@@ -309,8 +309,11 @@ USE_CSE = True
 MIN_TORN_BLOCK = 64
 
 #: most unknowns and states an expression may depend on after symbolic substitution;
-#: wider ones stay algebraic, so every row of the DAE Jacobian stays short (few colours)
-MAX_FILL = 16
+#: wider ones stay algebraic, so every row of the DAE Jacobian stays short (few colours).
+#: 4 rather than 16: the ladder's Jacobian falls from 24.9k to 15.6k nonzeros at 999
+#: components and a simulation gets 10-20 % faster (more algebraic unknowns, but each
+#: Newton step and factorization cheaper); the engines do not change
+MAX_FILL = 4
 #: the same for a stream value (an enthalpy carried by a flow): the smooth upwinding makes
 #: every mixed enthalpy depend on its neighbours both ways, so substituting them along a
 #: header fills the radiator rows with the whole neighbourhood; kept algebraic instead
