@@ -40,7 +40,7 @@ def main(components=999):
                        [hw.dae["ode"], hw.dae["alg"]])
     c = CompiledSystem(structure(flatten(ladder.cooling_ladder(n))))
     Simulator(c).simulate(600.0, t=grid, inputs=ladder.LADDER_INPUTS, rtol=1e-6, atol=1e-6)
-    bt_stats = next(iter(c._integrators.values())).stats()
+    bt_stats = c.last_integrator_stats  # of the last span integrated
     print(f"ladder, {ladder.ladder_components(n)} components, 600 s, rtol = atol = 1e-6")
     print(f"{'':>14} {'x':>6} {'z':>6} {'res ops':>8} {'jac ops':>8} {'jac nnz':>8} "
           f"{'max row':>7} " + " ".join(f"{k:>10}" for k in KEYS) + f" {'iter/step':>9}")

@@ -20,7 +20,8 @@ from .results import Result
 
 def call_into_numpy(f, args, outputs):
     """Evaluate CasADi Function ``f`` on numpy ``args`` ({input name: array}); return
-    {output name: 2-D array} for the named ``outputs``.
+    ``({output name: 2-D array}, stats)`` for the named ``outputs``, with the
+    evaluation's statistics (an integrator's steps, iterations, timings).
 
     CasADi writes straight into the numpy arrays (a function buffer): converting
     a returned DM element by element cost 5 ms for the 2,000 unknowns of a
@@ -39,7 +40,7 @@ def call_into_numpy(f, args, outputs):
         out[name] = np.zeros(f.size_out(k), order="F")
         buf.set_res(k, memoryview(out[name].reshape(-1, order="F")))
     evaluate()
-    return out
+    return out, buf.stats()
 
 
 class Simulator:
@@ -194,7 +195,8 @@ class Simulator:
         if self.c.nz:
             args["z0"] = z
         try:
-            sol = call_into_numpy(F, args, ("xf", "zf") if self.c.nz else ("xf",))
+            sol, self.c.last_integrator_stats = call_into_numpy(
+                F, args, ("xf", "zf") if self.c.nz else ("xf",))
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
             raise SimulationError(

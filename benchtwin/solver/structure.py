@@ -103,13 +103,13 @@ def describe_symbol(sym, decl=None):
 def structure(flat, merge_common=None):
     """Run the structural passes on ``flat``; return a :class:`StructuredDAE`.
 
-    ``merge_common`` merges common subexpressions of the final DAE (default
-    :data:`USE_CSE`, on): every residual evaluation gets cheaper (30 % on the
-    four-cylinder engine, 7 % on the benchmark ladder) for a longer build
-    (about 15 % of it on a large network); ``False`` builds fastest.
+    ``merge_common`` merges common subexpressions of the final DAE: every
+    residual evaluation gets cheaper (30 % on the four-cylinder engine, whose
+    cylinders 360 degrees apart share their piston positions) for a longer
+    build. ``None`` (default) merges while the DAE has at most
+    :data:`CSE_AUTO_MAX_NODES` expression nodes; ``True`` always, ``False``
+    never (fastest build).
     """
-    if merge_common is None:
-        merge_common = USE_CSE
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
     decls = {v.sym.element_hash(): v for v in flat.variables}
@@ -221,6 +221,9 @@ def structure(flat, merge_common=None):
     targets = list(alg) + list(state_der)
     if solved_syms:
         solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
+    if targets and merge_common is None:
+        merge_common = ca.n_nodes(ca.vertcat(*targets)) <= CSE_AUTO_MAX_NODES
+    stats["merged_common"] = bool(targets) and bool(merge_common)
     if targets and merge_common:
         # substitution copies every subexpression it passes through, so terms shared
         # between equations (a pipe's friction law in its flow and its heat balance)
@@ -302,8 +305,11 @@ def structure(flat, merge_common=None):
         z_init=z_init)
 
 
-#: merge common subexpressions of the final DAE by default (see :func:`structure`)
-USE_CSE = True
+#: largest DAE (expression nodes) whose common subexpressions are merged by default.
+#: Merging costs about 3.5 us a node and grows faster than the graph (0.22 s at 63k
+#: nodes, the 999-component ladder; 3.7 s at 630k, 17 % of that build), while the
+#: ladder's simulation gains 2 % from it; the engines (under 20k nodes) gain 30 %
+CSE_AUTO_MAX_NODES = 30000
 
 #: algebraic loops at least this large are torn (explicit equations substituted)
 MIN_TORN_BLOCK = 64
