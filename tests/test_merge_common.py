@@ -24,3 +24,18 @@ def test_merged_dae_is_smaller_and_simulates_the_same():
             for s in (plain, merged)]
     for path in ("jacket.T", "radiator.T", "pump.V_flow"):
         assert np.allclose(runs[0][path], runs[1][path], rtol=1e-9, atol=1e-9), path
+
+
+def test_default_merges_only_small_daes(monkeypatch):
+    import sys
+    st = sys.modules["benchtwin.solver.structure"]
+    small = structure(flatten(cooling_loop.build()))
+    assert small.stats["merged_common"]
+    assert _operations(small) == _operations(structure(flatten(cooling_loop.build()),
+                                                       merge_common=True))
+    # the same DAE above the size limit: left as substitution made it
+    monkeypatch.setattr(st, "CSE_AUTO_MAX_NODES", 10)
+    large = structure(flatten(cooling_loop.build()))
+    assert not large.stats["merged_common"]
+    assert _operations(large) == _operations(structure(flatten(cooling_loop.build()),
+                                                       merge_common=False))
