@@ -26,16 +26,10 @@ def test_merged_dae_is_smaller_and_simulates_the_same():
         assert np.allclose(runs[0][path], runs[1][path], rtol=1e-9, atol=1e-9), path
 
 
-def test_default_merges_only_small_daes(monkeypatch):
-    import sys
-    st = sys.modules["benchtwin.solver.structure"]
-    small = structure(flatten(cooling_loop.build()))
-    assert small.stats["merged_common"]
-    assert _operations(small) == _operations(structure(flatten(cooling_loop.build()),
-                                                       merge_common=True))
-    # the same DAE above the size limit: left as substitution made it
-    monkeypatch.setattr(st, "CSE_AUTO_MAX_NODES", 10)
-    large = structure(flatten(cooling_loop.build()))
-    assert not large.stats["merged_common"]
-    assert _operations(large) == _operations(structure(flatten(cooling_loop.build()),
-                                                       merge_common=False))
+
+def test_default_merges_and_says_so():
+    default = structure(flatten(cooling_loop.build()))
+    assert default.stats["merged_common"]
+    assert _operations(default) == _operations(structure(flatten(cooling_loop.build()),
+                                                         merge_common=True))
+    assert not structure(flatten(cooling_loop.build()), merge_common=False).stats["merged_common"]

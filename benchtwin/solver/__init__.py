@@ -24,10 +24,9 @@ def build(system, compile_c=False, merge_common=None):
 
     ``compile_c=True`` also generates and compiles C code for the DAE through
     CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
-    more to build, faster steps for long runs. ``merge_common`` merges common
-    subexpressions (see :func:`structure`): by default only on DAEs small enough
-    for it to be cheap; ``True`` forces it (slower build, cheaper residuals),
-    ``False`` skips it.
+    more to build, faster steps for long runs. ``merge_common=False`` skips
+    merging common subexpressions (see :func:`structure`): the fastest build,
+    slower residuals.
     """
     cached = system.__dict__.get("_compiled")
     if cached is None:

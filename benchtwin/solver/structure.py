@@ -106,10 +106,11 @@ def structure(flat, merge_common=None):
     ``merge_common`` merges common subexpressions of the final DAE: every
     residual evaluation gets cheaper (30 % on the four-cylinder engine, whose
     cylinders 360 degrees apart share their piston positions) for a longer
-    build. ``None`` (default) merges while the DAE has at most
-    :data:`CSE_AUTO_MAX_NODES` expression nodes; ``True`` always, ``False``
-    never (fastest build).
+    build (0.22 s of the 999-component ladder's 1.5 s; its simulation 25 %
+    faster). ``None`` means :data:`USE_CSE` (on); ``False`` builds fastest.
     """
+    if merge_common is None:
+        merge_common = USE_CSE
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
     decls = {v.sym.element_hash(): v for v in flat.variables}
@@ -221,8 +222,6 @@ def structure(flat, merge_common=None):
     targets = list(alg) + list(state_der)
     if solved_syms:
         solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
-    if targets and merge_common is None:
-        merge_common = ca.n_nodes(ca.vertcat(*targets)) <= CSE_AUTO_MAX_NODES
     stats["merged_common"] = bool(targets) and bool(merge_common)
     if targets and merge_common:
         # substitution copies every subexpression it passes through, so terms shared
@@ -305,11 +304,11 @@ def structure(flat, merge_common=None):
         z_init=z_init)
 
 
-#: largest DAE (expression nodes) whose common subexpressions are merged by default.
-#: Merging costs about 3.5 us a node and grows faster than the graph (0.22 s at 63k
-#: nodes, the 999-component ladder; 3.7 s at 630k, 17 % of that build), while the
-#: ladder's simulation gains 2 % from it; the engines (under 20k nodes) gain 30 %
-CSE_AUTO_MAX_NODES = 30000
+#: merge common subexpressions of the final DAE by default (see :func:`structure`).
+#: Measured side by side (5 runs, alternating): the ladder simulates 25 % faster with it
+#: at 999 components and 15 % at 2,999, the engines 30 %; it costs about 3.5 us a node
+#: to build (0.22 s at 999 components, 3.7 s at 9,999), paid back after ten runs
+USE_CSE = True
 
 #: algebraic loops at least this large are torn (explicit equations substituted)
 MIN_TORN_BLOCK = 64
