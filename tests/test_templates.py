@@ -51,10 +51,10 @@ def test_library_classes_are_traced_and_replayed(monkeypatch):
     calls = {"replayed": 0, "batches": 0}
     real = templates._replay_batch
 
-    def counting(comps, template):
+    def counting(comps, template, *instream_values):
         calls["replayed"] += len(comps)
         calls["batches"] += 1
-        return real(comps, template)
+        return real(comps, template, *instream_values)
 
     monkeypatch.setattr(templates, "_replay_batch", counting)
     sys.path.insert(0, "benchmarks")

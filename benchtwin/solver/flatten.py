@@ -19,7 +19,7 @@ from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
 from .gcpause import gc_paused
-from .templates import Pending, equations_of, materialize
+from .templates import Pending, equations_of, instream_streams, materialize, replay_bound
 
 
 @dataclass
@@ -112,6 +112,17 @@ def component_equations(comp):
     return cached
 
 
+def _bound_templates(comps):
+    """id(component) -> template, for the components still to be replayed whose template takes
+    ``instream()`` values (see :func:`templates.replay_bound`)."""
+    out = {}
+    for comp in comps:
+        cached = comp.__dict__.get("_equation_cache")
+        if isinstance(cached, Pending) and (cached.template.instream_keys or comp._instreams):
+            out[id(comp)] = cached.template
+    return out
+
+
 def equation_count(comp):
     """How many equations the component declares; replayed ones are built later, in bulk."""
     cached = comp.__dict__.get("_equation_cache")
@@ -138,9 +149,16 @@ def flatten(root, interface=None):
     """
     interface = interface or set()
     comps = list(root.walk())
-    materialize(comps)  # equations replayed from traced templates, one call per class
-    variables, parameters, discretes, equations, events = [], [], [], [], []
-    instream_syms, instream_decls = [], []
+    bound = _bound_templates(comps)
+    # equations replayed from traced templates, one call per class; those taking instream()
+    # values are replayed below, once the values are known
+    materialize([c for c in comps if id(c) not in bound])
+    variables, parameters, discretes, events = [], [], [], []
+    blocks = []              # per component: its FlatEquations (a bound one's filled later)
+    streams = []             # stream variables whose inStream() value is wanted, in order
+    placeholders = []        # (instream() symbol, index in streams) to substitute
+    substituted = []         # equations that may hold instream() symbols
+    bound_members = {}       # id(template) -> (template, [(comp, origin, block, indices)])
     all_ports = []
     for comp in comps:
         _assign_paths(comp)
@@ -151,46 +169,69 @@ def flatten(root, interface=None):
             variables.extend(port.variables)
             all_ports.append(port)
         origin = comp.label
-        for e in component_equations(comp):
-            equations.append(FlatEquation(e.residual, origin, e.label or "", "component",
+        block = []
+        blocks.append(block)
+        template = bound.get(id(comp))
+        if template is None:
+            for e in component_equations(comp):
+                block.append(FlatEquation(e.residual, origin, e.label or "", "component",
                                           e.alias))
+            substituted.extend(block)
         for ev in comp.events():
             events.append(FlatEvent(ca.SX(ev.condition), ev.direction, dict(ev.update),
                                     dict(ev.reinit), origin, ev.label or ""))
         for ins in comp._instreams.values():
-            instream_decls.append(ins)
-            instream_syms.append(ins.sym)
+            placeholders.append((ins.sym, len(streams)))
+            streams.append(ins.of)
+        if template is not None:
+            own = instream_streams(comp, template)[len(comp._instreams):]
+            indices = list(range(len(streams) - len(comp._instreams), len(streams) + len(own)))
+            streams.extend(own)
+            bound_members.setdefault(id(template), (template, []))[1].append(
+                (comp, origin, block, indices))
 
     sets = _connection_sets(comps, all_ports, interface)
-    inputs = []
+    inputs, connection_equations = [], []
     stream_of = {}
+    connection_residuals = _ConnectionResiduals()
     for cs in sets:
         first = cs.ports[0]
         if isinstance(first, SignalPort):
-            inputs.extend(_signal_equations(cs, equations, interface))
+            inputs.extend(_signal_equations(cs, connection_equations, interface,
+                                            connection_residuals))
             continue
-        _physical_equations(cs, equations)
+        _physical_equations(cs, connection_equations, connection_residuals)
         for port in cs.ports:
             for k, sv in enumerate(port.stream_vars):
                 stream_of[sv.sym.element_hash()] = (cs, port, k)
+    connection_residuals.build()
 
-    if instream_syms:
-        repl, cache, exact = [], {}, []
-        for ins in instream_decls:
-            cs, port, k = stream_of[ins.of.sym.element_hash()]
-            value = _mixing(cs, port, k, cache)
-            if isinstance(value, _ExactMix):
-                exact.append((len(repl), value))
-            repl.append(value)
-        for index, value in _exact_mixes(exact):
-            repl[index] = value
-        for v, e in cache.get("_new", []):
-            variables.append(v)
-            equations.append(e)
-        old = ca.vertcat(*instream_syms)
-        new = ca.vertcat(*repl)
-        res = ca.substitute([e.residual for e in equations], [old], [new]) if equations else []
-        for e, r in zip(equations, res):
+    values, cache, exact = [], {}, []
+    for sv in streams:
+        cs, port, k = stream_of[sv.sym.element_hash()]
+        value = _mixing(cs, port, k, cache)
+        if isinstance(value, _ExactMix):
+            exact.append((len(values), value))
+        values.append(value)
+    for index, value in _exact_mixes(exact):
+        values[index] = value
+    for template, members in bound_members.values():
+        replayed = replay_bound([m[0] for m in members], template,
+                                [[values[i] for i in m[3]] for m in members])
+        for (_, origin, block, _), eqs in zip(members, replayed):
+            block.extend(FlatEquation(e.residual, origin, e.label or "", "component", e.alias)
+                         for e in eqs)
+    equations = [e for block in blocks for e in block] + connection_equations
+    for v, e in cache.get("_new", []):
+        variables.append(v)
+        equations.append(e)
+
+    if placeholders:
+        old = ca.vertcat(*[sym for sym, _ in placeholders])
+        new = ca.vertcat(*[values[i] for _, i in placeholders])
+        res = ca.substitute([e.residual for e in substituted], [old], [new]) \
+            if substituted else []
+        for e, r in zip(substituted, res):
             e.residual = r
         for ev in events:
             ev.condition = ca.substitute(ev.condition, old, new)
@@ -241,49 +282,78 @@ def _set_name(cs):
     return "connect(" + ", ".join(p.path for p in cs.ports) + ")"
 
 
-def _physical_equations(cs, equations):
+def _physical_equations(cs, equations, residuals):
     ports = cs.ports
     name = _set_name(cs)
     pot0 = ports[0].potential_var
+    label = f"{pot0.name.split('.')[-1]} equal"
     for p in ports[1:]:
-        equations.append(FlatEquation(p.potential_var.sym - pot0.sym, name,
-                                      f"{pot0.name.split('.')[-1]} equal", "connection",
-                                      (p.potential_var.sym, pot0.sym, 1.0)))
+        e = FlatEquation(None, name, label, "connection", (p.potential_var.sym, pot0.sym, 1.0))
+        residuals.difference(e, p.potential_var.sym, pot0.sym)
+        equations.append(e)
     if cs.open:
         return
-    total = ca.sum1(ca.vertcat(*[p.flow_var.sym for p in ports]))
     kind = "connection" if len(ports) > 1 else "default"
     label = "flows sum to zero" if len(ports) > 1 else "unconnected port: no flow"
     alias = (ports[0].flow_var.sym, ports[1].flow_var.sym, -1.0) if len(ports) == 2 else False
-    equations.append(FlatEquation(total, name if len(ports) > 1 else ports[0].path, label, kind,
-                                  alias))
+    e = FlatEquation(None, name if len(ports) > 1 else ports[0].path, label, kind, alias)
+    residuals.total(e, [p.flow_var.sym for p in ports])
+    equations.append(e)
 
 
-def _signal_equations(cs, equations, interface):
+class _ConnectionResiduals:
+    """Residuals of connection equations, built in a few vector operations.
+
+    One scalar CasADi operation from Python costs 12-30 us through the
+    bindings, about ten times what its share of one vector operation does.
+    The equations are created (in their order) with no residual and filled in
+    by :meth:`build`; every residual is the very expression the scalar
+    operation gives (``a - b``; ``sum1`` of the set's flows).
+    """
+
+    def __init__(self):
+        self.differences = []  # (equation, a, b): a - b
+        self.totals = {}       # set size -> [(equation, flows)]: sum of the flows
+
+    def difference(self, equation, a, b):
+        self.differences.append((equation, a, b))
+
+    def total(self, equation, flows):
+        self.totals.setdefault(len(flows), []).append((equation, flows))
+
+    def build(self):
+        if self.differences:
+            a = ca.vertcat(*[d[1] for d in self.differences])
+            b = ca.vertcat(*[d[2] for d in self.differences])
+            for (e, _, _), r in zip(self.differences, ca.vertsplit(a - b)):
+                e.residual = r
+        for n, items in self.totals.items():
+            flows = ca.vertcat(*[f for _, fs in items for f in fs])
+            sums = ca.vertsplit(ca.sum1(ca.reshape(flows, n, len(items))).T)
+            for (e, _), r in zip(items, sums):
+                e.residual = r
+
+
+def _signal_equations(cs, equations, interface, residuals):
     name = _set_name(cs)
     outs = [p for p in cs.ports if p.direction == "output"]
-    if outs:
-        src = outs[0]
+    opened = [p for p in cs.ports if p in interface] if not outs else []
+    if outs or opened:
+        src = outs[0] if outs else opened[0]
         for p in cs.ports:
             if p is not src:
-                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection",
-                                              (p.var.sym, src.var.sym, 1.0)))
-        return []
-    opened = [p for p in cs.ports if p in interface]
-    if opened:
-        src = opened[0]
-        for p in cs.ports:
-            if p is not src:
-                equations.append(FlatEquation(p.var.sym - src.var.sym, name, "signal", "connection",
-                                              (p.var.sym, src.var.sym, 1.0)))
+                e = FlatEquation(None, name, "signal", "connection", (p.var.sym, src.var.sym, 1.0))
+                residuals.difference(e, p.var.sym, src.var.sym)
+                equations.append(e)
         return []
     # an input nobody drives: an external input of the system
     best = min(cs.ports, key=lambda p: (p.path.count("."), p.path))
     v = best.var
     u = ExternalInput(best.path, ca.SX.sym("u:" + best.path), v.unit, v.start, cs.ports)
     for p in cs.ports:
-        equations.append(FlatEquation(p.var.sym - u.sym, best.path, "external input",
-                                      "connection", False))
+        e = FlatEquation(None, best.path, "external input", "connection", False)
+        residuals.difference(e, p.var.sym, u.sym)
+        equations.append(e)
     return [u]
 
 

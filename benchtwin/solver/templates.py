@@ -312,11 +312,40 @@ def materialize(comps):
             comp.__dict__["_equation_cache"] = equations
 
 
-def _replay_symbols(comp, template):
+def instream_streams(comp, template):
+    """Stream variables whose ``instream()`` values a replay of ``template`` on ``comp`` takes,
+    in the order of the template's inputs: those ``__init__`` asked for, then the template's."""
+    streams = [ins.of for ins in comp._instreams.values()]
+    seen = {id(v) for v in streams}
     for port_name, index in template.instream_keys:
-        comp.instream(comp.ports[port_name].variables[index].sym)
+        v = comp.ports[port_name].variables[index]
+        if id(v) not in seen:
+            seen.add(id(v))
+            streams.append(v)
+    return streams
+
+
+def replay_bound(comps, template, instream_values):
+    """Equations of ``comps`` (instances of ``template``) with every ``instream()`` input
+    bound to its value (one list per component, ordered as :func:`instream_streams`).
+
+    Flattening knows the mixed stream values before it replays: binding them
+    here saves a placeholder symbol per ``instream()`` and a substitution
+    pass over every equation (the same expressions result: both evaluate the
+    template on the same operands). The equations are not cached, since the
+    values belong to one flattening (a subsystem checked alone mixes its
+    interface ports differently).
+    """
+    return _replay_batch(comps, template, instream_values)
+
+
+def _replay_symbols(comp, template, instream_values=None):
+    if instream_values is None:
+        for port_name, index in template.instream_keys:
+            comp.instream(comp.ports[port_name].variables[index].sym)
+        instream_values = [ins.sym for ins in comp._instreams.values()]
     _, syms = _own_symbols(comp)
-    syms += [ins.sym for ins in comp._instreams.values()]
+    syms += instream_values
     for key, order in template.derivative_keys:
         decl = _declaration(comp, key)
         for _ in range(order):
@@ -326,15 +355,16 @@ def _replay_symbols(comp, template):
     return syms
 
 
-def _replay_batch(comps, template):
+def _replay_batch(comps, template, instream_values=None):
     """Equations of every component in ``comps`` from one mapped template call."""
-    columns = [_replay_symbols(comp, template) for comp in comps]
+    columns = [_replay_symbols(comp, template, None if instream_values is None
+                               else instream_values[c]) for c, comp in enumerate(comps)]
     n_in, n_out = len(columns[0]), len(template.labels)
     flat = ca.vertcat(*[s for column in columns for s in column])
-    if len(comps) == 1:
+    if len(columns) == 1:
         values = ca.vertsplit(template.function(flat))
     else:
-        out = template.function.map(len(comps))(ca.reshape(flat, n_in, len(comps)))
+        out = template.function.map(len(columns))(ca.reshape(flat, n_in, len(columns)))
         values = ca.vertsplit(ca.vec(out))  # column-major: instance after instance
     result = []
     for c, syms in enumerate(columns):
@@ -353,4 +383,4 @@ def _replay_batch(comps, template):
 
 _ZERO = ca.SX(0)
 
-__all__ = ["equations_of", "materialize", "Pending"]
+__all__ = ["equations_of", "materialize", "Pending", "instream_streams", "replay_bound"]
