@@ -75,21 +75,26 @@ def final_states(x, n):
     return out
 
 
-def cooling_ladder(n):
-    """The cooling manifold with ``n`` series segments and ``n`` radiator branches."""
+def cooling_ladder(n, allow_flow_reversal=True):
+    """The cooling manifold with ``n`` series segments and ``n`` radiator branches.
+
+    ``allow_flow_reversal=False`` declares every two-port one-way (port_a to port_b,
+    the direction the pump drives): exact upwinding, as the hand-written model has.
+    """
     P, md = LADDER, LADDER["medium"]
     s = Component("ladder")
     s.tank = ExpansionTank("tank", p=P["p_tank"])
-    s.pump = Pump("pump", medium=md, **P["pump"])
-    s.jacket = EngineJacket("jacket", medium=md, T_start=T0, T_block_start=T0, **P["jacket"])
+    kw = dict(medium=md, allow_flow_reversal=allow_flow_reversal)
+    s.pump = Pump("pump", **kw, **P["pump"])
+    s.jacket = EngineJacket("jacket", T_start=T0, T_block_start=T0, **kw, **P["jacket"])
     s.heat_source = PrescribedHeatFlow("heat_source")
     s.ambient = Ambient("ambient", T=T0)
-    s.bypass = Pipe("bypass", medium=md, T_start=T0, **P["bypass"])
-    s.ret_pipe = Pipe("ret_pipe", medium=md, T_start=T0, **P["ret_pipe"])
-    segs = [s.add(Pipe(f"seg{i}", medium=md, T_start=T0, **P["seg"])) for i in range(n)]
-    sups = [s.add(Hose(f"sup{i}", medium=md, **P["sup"])) for i in range(n)]
-    rets = [s.add(Hose(f"ret{i}", medium=md, **P["ret"])) for i in range(n)]
-    rads = [s.add(Radiator(f"rad{i}", medium=md, T_start=T0, **P["rad"])) for i in range(n)]
+    s.bypass = Pipe("bypass", T_start=T0, **kw, **P["bypass"])
+    s.ret_pipe = Pipe("ret_pipe", T_start=T0, **kw, **P["ret_pipe"])
+    segs = [s.add(Pipe(f"seg{i}", T_start=T0, **kw, **P["seg"])) for i in range(n)]
+    sups = [s.add(Hose(f"sup{i}", **kw, **P["sup"])) for i in range(n)]
+    rets = [s.add(Hose(f"ret{i}", **kw, **P["ret"])) for i in range(n)]
+    rads = [s.add(Radiator(f"rad{i}", T_start=T0, **kw, **P["rad"])) for i in range(n)]
 
     connect(s.tank.port, s.ret_pipe.port_b, s.pump.port_a)
     connect(s.pump.port_b, s.jacket.port_a)

@@ -423,9 +423,10 @@ def _exact_mixes(requests):
         by_set.setdefault((id(req.cs), req.k, req.eps), []).append((index, req))
     by_size = {}
     for members in by_set.values():
-        by_size.setdefault(len(members[0][1].cs.ports), []).append(members)
+        ports = members[0][1].cs.ports
+        by_size.setdefault((len(ports), _may_supply(ports)), []).append(members)
     out = []
-    for n, sets in by_size.items():
+    for (n, supplies), sets in by_size.items():
         column = []
         for members in sets:
             req = members[0][1]
@@ -433,7 +434,7 @@ def _exact_mixes(requests):
             column.extend(p.stream_vars[req.k].sym for p in req.cs.ports)
             column.append(req.eps)
         args = ca.reshape(ca.vertcat(*column), 2 * n + 1, len(sets))
-        values = ca.vertsplit(ca.vec(_means_function(n).map(len(sets))(args)))
+        values = ca.vertsplit(ca.vec(_means_function(n, supplies).map(len(sets))(args)))
         for s, members in enumerate(sets):
             ports = members[0][1].cs.ports
             for index, req in members:
@@ -444,10 +445,23 @@ def _exact_mixes(requests):
 _MEANS = {}
 
 
-def _means_function(n):
+def _may_supply(ports):
+    """Per port: can fluid enter the junction from it? Not if its flow is bounded
+    ``m_flow >= 0`` (into its component only, e.g. ``allow_flow_reversal=False``)."""
+    return tuple(not (p.flow_var.min >= 0.0) for p in ports)
+
+
+def _means_function(n, supplies=None):
     """Function of [m_flow(n); h(n); eps] -> for each port i, the inflow-weighted mean of
-    h over the other ports (Modelica's inStream at port i), built once per n."""
-    if n not in _MEANS:
+    h over the other ports (Modelica's inStream at port i), built once per n.
+
+    ``supplies`` (per port, default all True): ports that cannot supply the junction
+    are left out of the means, unless no other port could (then every other port counts,
+    as without bounds); a mean over a single supplier is its value, exactly.
+    """
+    supplies = tuple(supplies) if supplies is not None else (True,) * n
+    key = (n, supplies)
+    if key not in _MEANS:
         v = ca.SX.sym("v", 2 * n + 1)
         m, h, eps = v[:n], v[n:2 * n], v[2 * n]
         w = inflow_weight(m, eps)
@@ -455,17 +469,23 @@ def _means_function(n):
         means = []
         for i in range(n):
             others = [j for j in range(n) if j != i]
+            sources = [j for j in others if supplies[j]] or others
+            if len(sources) == 1:
+                means.append(h[sources[0]])
+                continue
             # explicit sums over the others: (total - own) would cancel when port i
             # supplies nearly everything
-            num = ca.sum1(ca.vertcat(*[wh[j] for j in others]))
-            den = ca.sum1(ca.vertcat(*[w[j] for j in others]))
+            num = ca.sum1(ca.vertcat(*[wh[j] for j in sources]))
+            den = ca.sum1(ca.vertcat(*[w[j] for j in sources]))
             means.append(num / den)
-        _MEANS[n] = ca.Function("stream_means", [v], [ca.vertcat(*means)])
-    return _MEANS[n]
+        _MEANS[key] = ca.Function("stream_means", [v], [ca.vertcat(*means)])
+    return _MEANS[key]
 
 
 def _weighted_sums(ports, k, nominal):
-    """(sum w h, sum w) over ``ports``, w the smooth inflow into the node."""
+    """(sum w h, sum w) over ``ports`` that may supply the node (all if none may),
+    w the smooth inflow into the node."""
+    ports = [p for p, may in zip(ports, _may_supply(ports)) if may] or ports
     f = _weighting_function(len(ports))
     num, den = f(ca.vertcat(*[p.flow_var.sym for p in ports]),
                  ca.vertcat(*[p.stream_vars[k].sym for p in ports]),

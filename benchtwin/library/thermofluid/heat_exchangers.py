@@ -52,11 +52,15 @@ class Radiator(PartialVolumeTwoPort):
     cp_air : float, J/(kg K)
     medium : Medium
     T_start : float, K
+    allow_flow_reversal : bool
+        False: coolant only from port_a to port_b (exact upwinding; see
+        :class:`.interfaces.PartialTwoPort`).
     """
 
     def __init__(self, name, *, UA, V, K, cp_air=CP_AIR, medium=WATER_GLYCOL,
-                 T_start=293.15, V_flow_small=V_FLOW_SMALL, m_flow_small=M_FLOW_SMALL):
-        super().__init__(name, medium, V, T_start)
+                 T_start=293.15, V_flow_small=V_FLOW_SMALL, m_flow_small=M_FLOW_SMALL,
+                 allow_flow_reversal=True):
+        super().__init__(name, medium, V, T_start, allow_flow_reversal)
         self.UA = self.parameter("UA", UA, unit="W/K", min=1e-9, max=1e7,
                                  description="conductance coolant to air")
         self.K = self.parameter("K", K, unit="Pa.s2/m6", min=0.0, max=1e16,
@@ -105,11 +109,13 @@ class EngineJacket(PartialVolumeTwoPort):
     C_block : float, J/K, (0, 1e9]
         Heat capacity of the block.
     T_start, T_block_start : float, K
+    allow_flow_reversal : bool
+        False: coolant only from port_a to port_b (see :class:`.interfaces.PartialTwoPort`).
     """
 
     def __init__(self, name, *, V, K, UA, C_block, medium=WATER_GLYCOL, T_start=293.15,
-                 T_block_start=None, V_flow_small=V_FLOW_SMALL):
-        super().__init__(name, medium, V, T_start)
+                 T_block_start=None, V_flow_small=V_FLOW_SMALL, allow_flow_reversal=True):
+        super().__init__(name, medium, V, T_start, allow_flow_reversal)
         self.K = self.parameter("K", K, unit="Pa.s2/m6", min=0.0, max=1e16)
         self.UA = self.parameter("UA", UA, unit="W/K", min=0.0, max=1e7,
                                  description="block-to-coolant conductance")

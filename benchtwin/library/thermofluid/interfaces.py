@@ -86,18 +86,31 @@ class PartialTwoPort(Component):
     """Two ports, one mass flow through: ``m_flow = port_a.m_flow = -port_b.m_flow``.
 
     Variables: ``m_flow`` (kg/s, positive from a to b), ``dp = p_a - p_b`` (Pa).
+
+    ``allow_flow_reversal=False`` (Modelica.Fluid's ``allowFlowReversal =
+    false``) states that the coolant only ever flows from ``port_a`` to
+    ``port_b``: the inlet state and the energy balance upwind exactly on
+    ``port_a``, and the flows carry the bounds ``port_a.m_flow >= 0``,
+    ``port_b.m_flow <= 0``, ``m_flow >= 0``, which stream mixing uses (a port
+    that cannot supply its junction is left out of its means) and which the
+    simulator checks on every result (a warning names a reversed flow).
     """
 
     partial = True
 
-    def __init__(self, name, medium):
+    def __init__(self, name, medium, allow_flow_reversal=True):
         super().__init__(name)
         self.medium = medium
+        self.allow_flow_reversal = bool(allow_flow_reversal)
         self.port_a = self.port("port_a", THERMOFLUID, description="inlet for positive flow")
         self.port_b = self.port("port_b", THERMOFLUID, description="outlet for positive flow")
+        bound = {} if self.allow_flow_reversal else {"min": 0.0}
         self.m_flow = self.variable("m_flow", unit="kg/s", nominal=1.0,
-                                    description="mass flow from port_a to port_b")
+                                    description="mass flow from port_a to port_b", **bound)
         self.dp = self.variable("dp", unit="Pa", nominal=1e4, description="p_a - p_b")
+        if not self.allow_flow_reversal:
+            self.port_a.flow_var.min = 0.0
+            self.port_b.flow_var.max = 0.0
 
     def equations(self):
         return [
@@ -109,11 +122,19 @@ class PartialTwoPort(Component):
 
     def isenthalpic(self):
         """Stream equations of a part holding no coolant: enthalpy passes through."""
+        h_in_a = self.instream(self.port_a.h_outflow)
+        if not self.allow_flow_reversal:
+            # nothing leaves through port_a: its outflow value is never mixed in,
+            # so it repeats what arrives there instead of asking for port_b's side
+            return [self.port_a.h_outflow == h_in_a, self.port_b.h_outflow == h_in_a]
         return [self.port_a.h_outflow == self.instream(self.port_b.h_outflow),
-                self.port_b.h_outflow == self.instream(self.port_a.h_outflow)]
+                self.port_b.h_outflow == h_in_a]
 
     def inlet_h(self):
-        """Enthalpy of the fluid entering (smooth upwind of both ports)."""
+        """Enthalpy of the fluid entering (smooth upwind of both ports; ``port_a``'s
+        when the flow cannot reverse)."""
+        if not self.allow_flow_reversal:
+            return self.instream(self.port_a.h_outflow)
         return upstream_mix(self.m_flow, self.instream(self.port_a.h_outflow),
                             self.instream(self.port_b.h_outflow))
 
@@ -128,20 +149,24 @@ class PartialVolumeTwoPort(PartialTwoPort):
 
     partial = True
 
-    def __init__(self, name, medium, V, T_start):
-        super().__init__(name, medium)
+    def __init__(self, name, medium, V, T_start, allow_flow_reversal=True):
+        super().__init__(name, medium, allow_flow_reversal)
         self.V = self.parameter("V", V, unit="m3", min=1e-12, max=10.0,
                                 description="coolant volume")
         self.T = self.variable("T", start=T_start, unit="K", nominal=300.0,
                                description="coolant temperature (well mixed)")
 
     def energy_balance(self, Q_flow=0.0):
-        """``rho V cp der(T) = sum max(m_i, 0) (h_in_i - h) + Q_flow``."""
+        """``rho V cp der(T) = sum max(m_i, 0) (h_in_i - h) + Q_flow``; with
+        ``allow_flow_reversal=False``, ``m_flow (h_in_a - h) + Q_flow`` (exact upwinding)."""
         md = self.medium
         M = md.rho(self.T) * self.V
-        rhs = volume_energy_balance(md, M, self.T, [
-            (self.port_a.m_flow, self.instream(self.port_a.h_outflow)),
-            (self.port_b.m_flow, self.instream(self.port_b.h_outflow))], Q_flow)
+        if self.allow_flow_reversal:
+            rhs = volume_energy_balance(md, M, self.T, [
+                (self.port_a.m_flow, self.instream(self.port_a.h_outflow)),
+                (self.port_b.m_flow, self.instream(self.port_b.h_outflow))], Q_flow)
+        else:
+            rhs = Q_flow + self.m_flow * (self.instream(self.port_a.h_outflow) - md.h(self.T))
         return [
             self.port_a.h_outflow == md.h(self.T),
             self.port_b.h_outflow == md.h(self.T),

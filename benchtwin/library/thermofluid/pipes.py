@@ -91,12 +91,16 @@ class Pipe(PartialVolumeTwoPort, _PipeLaw):
         the port at the coolant temperature.
     medium : Medium
     T_start : float, K
+    allow_flow_reversal : bool
+        False: the flow only goes from port_a to port_b (exact upwinding, flow
+        bounds checked on results; see :class:`.interfaces.PartialTwoPort`).
     """
 
     def __init__(self, name, *, V, K=None, L=None, D=None, roughness=1.5e-6, dz=0.0,
                  inertia=False, heat_port=False, UA=None, medium=WATER_GLYCOL,
-                 T_start=293.15, m_flow_start=0.0, V_flow_small=V_FLOW_SMALL):
-        PartialVolumeTwoPort.__init__(self, name, medium, V, T_start)
+                 T_start=293.15, m_flow_start=0.0, V_flow_small=V_FLOW_SMALL,
+                 allow_flow_reversal=True):
+        PartialVolumeTwoPort.__init__(self, name, medium, V, T_start, allow_flow_reversal)
         self._declare_law(K, L, D, roughness, dz, inertia, V_flow_small)
         if inertia:
             self.variables["m_flow"].start = float(m_flow_start)
@@ -125,12 +129,14 @@ class Hose(PartialTwoPort, _PipeLaw):
     """Pipe without a coolant volume: friction, elevation, inertia; enthalpy passes through.
 
     Same momentum law and parameters as :class:`Pipe` (without ``V``,
-    ``heat_port``, ``UA``); the fluid leaves with the enthalpy it came in with.
+    ``heat_port``, ``UA``; with ``allow_flow_reversal``); the fluid leaves
+    with the enthalpy it came in with.
     """
 
     def __init__(self, name, *, K=None, L=None, D=None, roughness=1.5e-6, dz=0.0,
-                 inertia=False, medium=WATER_GLYCOL, V_flow_small=V_FLOW_SMALL):
-        PartialTwoPort.__init__(self, name, medium)
+                 inertia=False, medium=WATER_GLYCOL, V_flow_small=V_FLOW_SMALL,
+                 allow_flow_reversal=True):
+        PartialTwoPort.__init__(self, name, medium, allow_flow_reversal)
         self._declare_law(K, L, D, roughness, dz, inertia, V_flow_small)
 
     def equations(self):

@@ -28,8 +28,8 @@ class _PumpLaw(PartialTwoPort):
     partial = True
 
     def __init__(self, name, *, H0, n0, kH, a1=0.0, eta=0.7, medium=WATER_GLYCOL,
-                 V_flow_small=V_FLOW_SMALL):
-        super().__init__(name, medium)
+                 V_flow_small=V_FLOW_SMALL, allow_flow_reversal=True):
+        super().__init__(name, medium, allow_flow_reversal)
         self.H0 = self.parameter("H0", H0, unit="m", min=0.0, max=1e4,
                                  description="shut-off head at n0")
         self.n0 = self.parameter("n0", n0, unit="rpm", min=1e-6, max=1e6,
@@ -80,6 +80,8 @@ class Pump(_PumpLaw):
     eta : float, 1, [1e-3, 1]
         Efficiency (constant).
     medium : Medium
+    allow_flow_reversal : bool
+        False: flow only from port_a to port_b (see :class:`.interfaces.PartialTwoPort`).
 
     Variables: ``V_flow`` (m3/s), ``head`` (m), ``P_shaft`` (W), ``dp`` (Pa).
     """
