@@ -107,14 +107,22 @@ class _Context:
 
     def __init__(self, comp):
         self.comp = comp
-        _, syms = _own_symbols(comp)
-        self.syms = syms + [ins.sym for ins in comp._instreams.values()]
-        # an attribute holding a declared symbol is that very Python object: found by id,
-        # without a call into CasADi
-        self.by_id = {id(s): i for i, s in enumerate(self.syms)}
+        self._syms = None
         self.index = None
         self.canonical = None
         self.pinned = []
+
+    @property
+    def syms(self):
+        """The own symbols, listed on first need (most components keep none but their
+        declarations' own attributes, which the signature skips)."""
+        if self._syms is None:
+            _, syms = _own_symbols(self.comp)
+            self._syms = syms + [ins.sym for ins in self.comp._instreams.values()]
+            # an attribute holding a declared symbol is that very Python object: found by
+            # id, without a call into CasADi
+            self.by_id = {id(s): i for i, s in enumerate(self._syms)}
+        return self._syms
 
     def pin(self, value):
         """Fingerprint an object by identity; kept alive with the template, so that
@@ -123,6 +131,7 @@ class _Context:
         return ("id", id(value))
 
     def expression(self, value):
+        self.syms  # noqa: B018 - lists them and by_id
         i = self.by_id.get(id(value))
         if i is not None:
             return ("sym", i)
@@ -170,9 +179,12 @@ def _fingerprint(value, ctx, depth=0):
 
 def _signature(comp):
     ctx = _Context(comp)
+    # an attribute that is still the very symbol (or port) declared under its name says
+    # nothing the declarations do not: skipped (one that was reassigned is fingerprinted)
+    own = _declared_attributes(comp)
     try:
         attrs = tuple((k, _fingerprint(v, ctx)) for k, v in sorted(comp.__dict__.items())
-                      if k not in _BOOKKEEPING)
+                      if k not in _BOOKKEEPING and own.get(k) is not v)
         decls = (tuple((n, d.unit) for n, d in comp.parameters.items()),
                  tuple(comp.variables), tuple(comp.discretes),
                  tuple((n, getattr(p.domain, "name", None), getattr(p, "direction", None))
@@ -185,6 +197,16 @@ def _signature(comp):
     if key not in _pinned:
         _pinned[key] = ctx.pinned
     return key
+
+
+def _declared_attributes(comp):
+    """name -> the object a declaration sets as attribute of that name (a signal port's
+    symbol, which ``self.u = self.input("u")`` keeps)."""
+    own = {n: (p.value if isinstance(p, SignalPort) else p) for n, p in comp.ports.items()}
+    for table in (comp.parameters, comp.variables, comp.discretes):
+        for n, d in table.items():
+            own[n] = d.sym
+    return own
 
 
 # -- tracing and replay -----------------------------------------------------
