@@ -80,6 +80,12 @@ class SimulationError(BenchtwinError, RuntimeError):
     code = "BT302"
 
 
+class BoundWarning(UserWarning):
+    """A result leaves the bounds a model declared for a variable (a flow declared
+    one-way, ``allow_flow_reversal=False``, that reverses): the model's assumption
+    does not hold there, so its equations do not describe what was simulated."""
+
+
 class InputError(BenchtwinError, ValueError):
     """Inputs or parameters given to a simulation are wrong."""
 

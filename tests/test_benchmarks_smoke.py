@@ -96,3 +96,24 @@ def test_starved_ladder_integrates_at_tight_tolerance():
                       inputs=ladder.LADDER_INPUTS, rtol=1e-8, atol=1e-8)
     assert min(res.final(f"rad{i}.m_flow") for i in range(n)) < 1e-6  # starved branches
     assert res.final("jacket.T") - ladder.T0 > 5.0
+
+
+def test_one_way_ladder_matches_the_hand_written_model_on_every_state():
+    """With allow_flow_reversal=False benchtwin's ladder is the hand-written model's
+    physics (exact upwinding): it must end in the same state everywhere, starved
+    radiators included, at 299 components and at rtol 1e-8, with no bound warning."""
+    import warnings
+
+    from benchtwin.errors import BoundWarning
+    n, rtol, t_end = ladder.branches_for(299), 1e-8, 600.0
+    grid = np.linspace(0.0, t_end, 31)
+    hw = handwritten.LadderDAE(n)
+    ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, rtol, rtol))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BoundWarning)
+        res = bt.simulate(ladder.cooling_ladder(n, allow_flow_reversal=False), t_end, t=grid,
+                          inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
+    assert ref["jacket.T"] - ladder.T0 > 5.0
+    assert min(res.final(f"rad{i}.m_flow") for i in range(n)) < 1e-6  # starved branches
+    worst = max(abs(res.final(k) - ref[k]) for k in ref)
+    assert worst < 1e-5, worst

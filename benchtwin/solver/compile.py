@@ -7,6 +7,7 @@ ends of the span as integrator parameters: a span of any length reuses the
 integrator built for its (normalized) output grid.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -72,6 +73,7 @@ class SystemInfo:
     events: list            # EventInfo
     alg_origins: list       # EquationInfo
     stats: dict = field(default_factory=dict)
+    bounds: list = field(default_factory=list)  # (path, min, max, nominal, owner path)
 
     def check_parameter(self, k, value):
         """Range-check parameter ``k``; returns the value as float."""
@@ -94,7 +96,9 @@ def system_info(s):
         s.name, list(s.x_paths), s.x_start, s.x_nominal, list(s.z_paths), s.z_start,
         s.z_nominal, list(s.p_paths), s.p_values, s.n_parameters, ranges, list(s.u_paths),
         s.u_start, dict(s.units), [EventInfo(e.origin, e.label, e.direction) for e in s.events],
-        [EquationInfo(e) for e in s.alg_origins], dict(s.stats))
+        [EquationInfo(e) for e in s.alg_origins], dict(s.stats),
+        [(v.path, v.min, v.max, v.nominal, getattr(v.owner, "path", "")) for v in s.flat.variables
+         if v.min > -math.inf or v.max < math.inf])
 
 
 def _owner_label(decl):

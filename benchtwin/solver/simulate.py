@@ -9,10 +9,12 @@ re-initializations are applied, and integration restarts there.
 """
 
 import time as _clock
+import warnings
 
+import casadi as ca
 import numpy as np
 
-from ..errors import InputError, SimulationError
+from ..errors import BoundWarning, InputError, SimulationError
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import make_signals
 from .results import Result
@@ -30,7 +32,8 @@ def call_into_numpy(f, args, outputs):
     buf, evaluate = f.buffer()
     keep = []
     for name, value in args.items():
-        a = np.ascontiguousarray(value, dtype=float).ravel()
+        # column-major, as CasADi stores a matrix (a 1-D array is a column)
+        a = np.asarray(value, dtype=float).ravel(order="F")
         keep.append(a)
         buf.set_arg(f.index_in(name), memoryview(a))
     out = {}
@@ -41,6 +44,12 @@ def call_into_numpy(f, args, outputs):
         buf.set_res(k, memoryview(out[name].reshape(-1, order="F")))
     evaluate()
     return out, buf.stats()
+
+
+#: how far (a fraction of its nominal value) a bounded variable may pass its bound before
+#: a result is flagged: the width of the smooth flow laws' rounding (1e-4 kg/s on a
+#: 1 kg/s coolant flow), below which a "reversed" flow is rounding, not physics
+BOUND_SLACK = 1e-4
 
 
 class Simulator:
@@ -160,6 +169,7 @@ class Simulator:
                     raise SimulationError("more than 10000 events: the model chatters",
                                           hint=f"check the event of {events[-1][1]}")
         U = np.array([sg.at(grid) for sg in signals]).reshape(len(signals), len(grid))
+        self._check_bounds(X, Z, P, U, grid)
         stats = dict(self.s.stats, wall_s=_clock.perf_counter() - wall, events=len(events))
         # states, inputs and parameters are at hand; every other variable is computed
         # from them by the output map, once, when a result first asks for one
@@ -172,6 +182,60 @@ class Simulator:
                       direct=direct)
 
     # -- pieces -------------------------------------------------------------
+    def _check_bounds(self, X, Z, P, U, grid):
+        """Warn (:class:`BoundWarning`) where a bounded variable leaves its bounds by more
+        than :data:`BOUND_SLACK` of its nominal value, naming the first few."""
+        bounds, excess, values = self._bounds_maps(len(grid))
+        if not bounds:
+            return
+        args = dict(x=X, z=Z, p=P, u=U, t=grid)
+        # one number per bound (its excess summed over the grid, in C++): the common,
+        # clean case costs one small call; the trajectories only when something broke
+        total = call_into_numpy(excess, args, ["excess"])[0]["excess"].ravel()
+        if not np.any(total > 0):
+            return
+        Y = call_into_numpy(values, args, ["y"])[0]["y"]
+        broken = []
+        for k in np.flatnonzero(total > 0):
+            path, lo, hi, nominal, sign = bounds[k]
+            slack = BOUND_SLACK * abs(nominal)
+            i = int(np.argmax(~((Y[k] >= lo - slack) & (Y[k] <= hi + slack))))
+            lo, hi = (lo, hi) if sign > 0 else (-hi + 0.0, -lo + 0.0)  # no "-0"
+            broken.append(f"{path} = {sign * Y[k, i]:.3g} at t = {grid[i]:.6g} s "
+                          f"(bounds [{lo:g}, {hi:g}])")
+        more = f" and {len(broken) - 5} more" if len(broken) > 5 else ""
+        warnings.warn(BoundWarning(
+            "the result leaves declared bounds: " + "; ".join(broken[:5]) + more +
+            ". A flow bound comes from allow_flow_reversal=False: that part's flow "
+            "reversed, so its one-way equations do not hold; allow reversal there, or "
+            "check the circuit"), stacklevel=3)
+
+    def _bounds_maps(self, n):
+        """(bounds that have an output, their summed excess over n points, their values
+        over n points), cached on the compiled system."""
+        cache = self.c.__dict__.setdefault("_bounds_maps", {})
+        if n not in cache:
+            rows = {path: k for k, path in enumerate(self.c.output_paths)}
+            bounds = [b for b in getattr(self.s, "bounds", []) if b[0] in rows]
+            excess = values = None
+            if bounds:
+                t = ca.SX.sym("t")
+                c = self.c
+                ins = [c.x, c.z, c.p, c.u, t]
+                y_all = c.out(c.x, c.z, c.p, c.u, t)
+                bounds, exprs = _distinct_bounds(bounds, [y_all[rows[b[0]]] for b in bounds])
+                y = ca.vertcat(*exprs)
+                lo = ca.DM([b[1] - BOUND_SLACK * abs(b[3]) for b in bounds])
+                hi = ca.DM([b[2] + BOUND_SLACK * abs(b[3]) for b in bounds])
+                over = ca.fmax(lo - y, 0) + ca.fmax(y - hi, 0)
+                over = ca.if_else(over == over, over, 1.0)  # a NaN is a violation too
+                names = ["x", "z", "p", "u", "t"]
+                excess = ca.Function("bound_excess", ins, [over], names, ["excess"]).map(
+                    "bound_excess_map", "serial", n, [], [0], {})
+                values = ca.Function("bounded", ins, [y], names, ["y"]).map(n)
+            cache[n] = (bounds, excess, values)
+        return cache[n]
+
     @staticmethod
     def _grid(t0, t_end, dt, t):
         if t is not None:
@@ -304,6 +368,28 @@ class Simulator:
         Uin = U if U.size else np.zeros((0, n))
         Y = F(X, Z, P, Uin, grid.reshape(1, -1)).full()
         return np.vstack([Y.reshape(-1, n), Uin, P])
+
+
+def _distinct_bounds(bounds, exprs):
+    """One bound per component and distinct expression: a two-port's ``m_flow``,
+    ``port_a.m_flow`` and ``port_b.m_flow`` are one unknown (the last negated) after
+    alias elimination, so their three bounds become one interval on it. Components
+    stay apart, so a report names the one whose assumption fails. Returns ``(bounds,
+    exprs)`` with bounds ``(path, lo, hi, nominal, sign)``: the interval holds for the
+    expression, and ``path`` (the first one met) is ``sign`` times it."""
+    merged = {}
+    for (path, lo, hi, nominal, owner), e in zip(bounds, exprs):
+        sign = 1.0
+        if e.is_op(ca.OP_NEG):
+            e, sign, lo, hi = e.dep(0), -1.0, -hi, -lo
+        key = (e.element_hash() if e.is_symbolic() or e.n_dep() else path, owner)
+        if key in merged:
+            first, e0, lo0, hi0, nom0, sign0 = merged[key]
+            merged[key] = (first, e0, max(lo, lo0), min(hi, hi0), nom0, sign0)
+        else:
+            merged[key] = (path, e, lo, hi, nominal, sign)
+    out = [(p, lo, hi, nom, sg) for p, _, lo, hi, nom, sg in merged.values()]
+    return out, [m[1] for m in merged.values()]
 
 
 def _crosses(a, b, direction):
