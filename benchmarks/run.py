@@ -65,10 +65,11 @@ def build_stages(make):
     return t, csys
 
 
-def ladder_case(components, repeats, with_scipy):
+def ladder_case(components, repeats, with_scipy, one_way=False):
+    """One ladder size; ``one_way`` builds it with allow_flow_reversal=False parts."""
     n = ladder.branches_for(components)
     grid = np.linspace(0.0, T_END, N_OUT)
-    t, csys = build_stages(lambda: ladder.cooling_ladder(n))
+    t, csys = build_stages(lambda: ladder.cooling_ladder(n, allow_flow_reversal=not one_way))
     t["integrator"], _ = clock(lambda: csys.integrator((grid - grid[0]) / T_END, RTOL, ATOL))
     t["build"] = sum(t.values())
     sim = Simulator(csys)
@@ -108,7 +109,7 @@ def ladder_case(components, repeats, with_scipy):
             t["scipy_error"] = str(exc).strip().splitlines()[-1][:200]
             print(f"ladder {components}: scipy model failed: {t['scipy_error']}")
     t.update(components=ladder.ladder_components(n), branches=n, states=csys.nx,
-             algebraics=csys.nz)
+             algebraics=csys.nz, one_way=one_way)
     return t
 
 
@@ -148,27 +149,28 @@ def engine_case(n_cyl, repeats, compile_c=False):
     return t
 
 
-def memory_case(components):
+def memory_case(components, one_way=False):
     """Build and simulate one ladder in a fresh process; its peak resident memory (MB)."""
     code = ("import sys, json, resource; sys.path.insert(0, %r); import run; "
-            "t = run.ladder_case(%d, 1, False); "
+            "t = run.ladder_case(%d, 1, False, %r); "
             "t['peak_rss_MB'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
-            "print(json.dumps(t))") % (HERE, components)
+            "print(json.dumps(t))") % (HERE, components, one_way)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def build_only_case(components):
+def build_only_case(components, one_way=False):
     """Stage times from Python objects to a ready integrator, and peak RSS, in a fresh process."""
     code = ("import sys, json, resource; sys.path.insert(0, %r); import run, ladder, numpy as np; "
-            "t, c = run.build_stages(lambda: ladder.cooling_ladder(ladder.branches_for(%d))); "
+            "t, c = run.build_stages(lambda: ladder.cooling_ladder(ladder.branches_for(%d), "
+            "allow_flow_reversal=not %r)); "
             "g = np.linspace(0, 1, run.N_OUT); "
             "t['integrator'], _ = run.clock(lambda: c.integrator(g, run.RTOL, run.ATOL)); "
             "t['build'] = sum(t.values()); t['components'] = %d; t['states'] = c.nx; "
             "t['algebraics'] = c.nz; "
             "t['peak_rss_MB'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
-            "print(json.dumps(t))") % (HERE, components, components)
+            "print(json.dumps(t))") % (HERE, components, one_way, components)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -191,8 +193,31 @@ def ratio(a, b):
     return a / b if a is not None and b else None
 
 
-def print_tables(lrows, erows, slope):
-    print("\ncooling ladder (median simulate of repeats; seconds)")
+def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
+    for title, rows, sl in (("cooling ladder, two-way parts (the library default)", lrows, slope),
+                            ("cooling ladder, one-way parts (allow_flow_reversal=False)",
+                             orows, oslope)):
+        if rows:
+            _ladder_table(title, rows, sl)
+    _engine_table(erows)
+    print("\nratio rows (benchtwin / hand-written CasADi simulate; scipy / benchtwin):")
+    for r in list(lrows) + list(orows):
+        sc = r.get("scipy_simulate")
+        print(f"  ladder {r['components']:>6} components{', one-way' if r.get('one_way') else ''}:"
+              f" bt/hw {fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}, "
+              f"scipy/bt {fmt(ratio(sc, r['simulate']), '.1f')}, "
+              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K")
+    for r in erows:
+        print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
+              f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
+              f"{r['scipy_simulate'] / r['simulate']:.1f}, "
+              f"{r['real_time_factor']:.1f}x real time"
+              + (f" ({r['real_time_factor_compiled_c']:.1f}x with compile_c)"
+                 if "real_time_factor_compiled_c" in r else ""))
+
+
+def _ladder_table(title, lrows, slope):
+    print(f"\n{title} (median simulate of repeats; seconds)")
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
             "dT hw [K]", "starved")
@@ -208,6 +233,9 @@ def print_tables(lrows, erows, slope):
             fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
             fmt(r.get("diff_handwritten_starved_K"), ".1e"))))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
+
+
+def _engine_table(erows):
     print("\nengine, crank-angle resolved (1 deg output), 1 s simulated (seconds)")
     head = ("cyl", "x", "build", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw",
             "scipy/bt", "x realtime", "C: sim", "C: x rt", "dw hw")
@@ -222,23 +250,9 @@ def print_tables(lrows, erows, slope):
             fmt(r.get("simulate_compiled_c"), ".4f"),
             fmt(r.get("real_time_factor_compiled_c"), ".1f"),
             fmt(r["diff_handwritten_rad_s"], ".1e"))))
-    print("\nratio rows (benchtwin / hand-written CasADi simulate; scipy / benchtwin):")
-    for r in lrows:
-        sc = r.get("scipy_simulate")
-        print(f"  ladder {r['components']:>6} components: bt/hw "
-              f"{fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}, scipy/bt "
-              f"{fmt(ratio(sc, r['simulate']), '.1f')}, "
-              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K")
-    for r in erows:
-        print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
-              f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
-              f"{r['scipy_simulate'] / r['simulate']:.1f}, "
-              f"{r['real_time_factor']:.1f}x real time"
-              + (f" ({r['real_time_factor_compiled_c']:.1f}x with compile_c)"
-                 if "real_time_factor_compiled_c" in r else ""))
 
 
-def plot(lrows, path):
+def plot(lrows, path, orows=()):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -258,6 +272,9 @@ def plot(lrows, path):
                        ("scipy_simulate", "scipy BDF, Python RHS")):
         pts = [(r["components"], r[key]) for r in lrows if r.get(key)]
         a2.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+    if orows:
+        a2.loglog([r["components"] for r in orows], [r["simulate"] for r in orows], "s--",
+                  label="benchtwin, one-way parts")
     a2.set_xlabel("components")
     a2.set_ylabel("time [s]")
     a2.set_title(f"simulate {T_END:.0f} s (median)")
@@ -279,9 +296,11 @@ def main(argv=None):
     ap.add_argument("--build-only", type=int, metavar="N",
                     help="only build a ladder of about N components in a fresh process and "
                          "print its stage times and peak resident memory")
+    ap.add_argument("--one-way", action="store_true",
+                    help="with --build-only: the ladder with allow_flow_reversal=False parts")
     args = ap.parse_args(argv)
     if args.build_only:
-        print(json.dumps(build_only_case(args.build_only), indent=1))
+        print(json.dumps(build_only_case(args.build_only, args.one_way), indent=1))
         return
     repeats = args.repeats or (3 if args.quick else 5)
     sizes = QUICK_COMPONENTS if args.quick else FULL_COMPONENTS
@@ -289,28 +308,31 @@ def main(argv=None):
         sizes = [int(c) for c in args.components.split(",")]
     cylinders = [1, 4] if args.quick else [1, 4, 8, 16]
     wall = time.perf_counter()
-    lrows = []
+    lrows, orows = [], []
     for comp in sizes:
-        if comp >= 9999:
-            r = memory_case(comp)  # a fresh process: its peak memory is this case alone
-        else:
-            r = ladder_case(comp, repeats if comp < 999 else 3, comp <= SCIPY_MAX)
-        lrows.append(r)
-        print(f"ladder {r['components']}: build {r['build']:.3f} s, simulate "
-              f"{r['simulate']:.3f} s (hand-written {fmt(r.get('handwritten_simulate'), '.3f')} s)"
-              + (f", peak RSS {r['peak_rss_MB']:.0f} MB" if "peak_rss_MB" in r else ""),
-              flush=True)
+        for one_way, rows in ((False, lrows), (True, orows)):
+            if comp >= 9999:  # a fresh process: its peak memory is this case alone
+                r = memory_case(comp, one_way)
+            else:
+                r = ladder_case(comp, repeats if comp < 999 else 3, comp <= SCIPY_MAX, one_way)
+            rows.append(r)
+            print(f"ladder {r['components']}{' one-way' if one_way else ''}: build "
+                  f"{r['build']:.3f} s, simulate {r['simulate']:.3f} s (hand-written "
+                  f"{fmt(r.get('handwritten_simulate'), '.3f')} s)"
+                  + (f", peak RSS {r['peak_rss_MB']:.0f} MB" if "peak_rss_MB" in r else ""),
+                  flush=True)
     erows = [engine_case(k, repeats, compile_c=(k == 4 and not args.quick)) for k in cylinders]
-    slope = exponent(lrows)
-    print_tables(lrows, erows, slope)
+    slope, oslope = exponent(lrows), exponent(orows)
+    print_tables(lrows, erows, slope, orows, oslope)
     print(f"\nsuite wall time {time.perf_counter() - wall:.1f} s; "
           f"peak RSS of this process {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     if args.plot or not args.quick:
-        plot(lrows, args.plot or os.path.join(HERE, "scaling.png"))
+        plot(lrows, args.plot or os.path.join(HERE, "scaling.png"), orows)
     if args.json:
         cases = []
-        for r in lrows:
-            cases.append({"system": "cooling_ladder", "n": r["components"], "build_s": r["build"],
+        for r in lrows + orows:
+            system = "cooling_ladder_one_way" if r["one_way"] else "cooling_ladder"
+            cases.append({"system": system, "n": r["components"], "build_s": r["build"],
                           "simulate_s": r["simulate"],
                           "handwritten_simulate_s": r.get("handwritten_simulate"),
                           "scipy_simulate_s": r.get("scipy_simulate"), "details": r})
@@ -320,7 +342,8 @@ def main(argv=None):
                           "handwritten_simulate_s": r["handwritten_simulate"],
                           "scipy_simulate_s": r["scipy_simulate"], "details": r})
         with open(args.json, "w") as fh:
-            json.dump({"cases": cases, "build_exponent": slope}, fh, indent=1)
+            json.dump({"cases": cases, "build_exponent": slope,
+                       "build_exponent_one_way": oslope}, fh, indent=1)
     return lrows, erows, slope
 
 
