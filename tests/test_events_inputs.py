@@ -141,3 +141,28 @@ def test_integrator_failure_is_a_simulation_error_with_the_span():
     # before the escape time the solution is the closed form
     res = bt.simulate(s, 0.9, dt=0.3, rtol=1e-10, atol=1e-12)
     assert np.allclose(res["body.x"], 1.0 / (1.0 - res.t), rtol=1e-7)
+
+
+def test_adams_method_integrates_an_ode_to_its_closed_form_and_refuses_a_dae():
+    from benchtwin.solver import Simulator, build
+    s = Component("escape_sys")
+    s.body = FiniteEscape("body")
+    sim = Simulator(build(s))
+    bdf = sim.simulate(0.9, dt=0.3, rtol=1e-10, atol=1e-12)
+    adams = sim.simulate(0.9, dt=0.3, rtol=1e-10, atol=1e-12, method="adams")
+    assert np.allclose(adams["body.x"], 1.0 / (1.0 - adams.t), rtol=1e-7)
+    assert adams.stats["wall_s"] > 0 and not np.array_equal(adams["body.x"], bdf["body.x"])
+    with pytest.raises(InputError, match="bdf' or 'adams"):
+        sim.simulate(0.9, method="rk4")
+    # a DAE (a coolant circuit: flows and pressures are algebraic) goes to IDAS, BDF only
+    from benchtwin.library.thermofluid import WATER_GLYCOL, ExpansionTank, Pipe, Pump
+    d = Component("circuit")
+    d.tank = ExpansionTank("tank", p=1.5e5)
+    d.pump = Pump("pump", H0=10.0, n0=3000.0, kH=1e6, medium=WATER_GLYCOL)
+    d.pipe = Pipe("pipe", V=1e-3, K=1e9, medium=WATER_GLYCOL)
+    bt.connect(d.tank.port, d.pipe.port_b, d.pump.port_a)
+    bt.connect(d.pump.port_b, d.pipe.port_a)
+    c = build(d)
+    assert c.nz > 0
+    with pytest.raises(InputError, match="needs an ODE"):
+        Simulator(c).simulate(10.0, inputs={"pump.n": 3000.0}, method="adams")

@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 
 from ..components.variables import time
-from ..errors import ParameterRangeError
+from ..errors import InputError, ParameterRangeError
 
 
 @dataclass
@@ -260,16 +260,31 @@ class CompiledSystem:
         """'idas' for a DAE, 'cvodes' for an ODE."""
         return "idas" if self.nz else "cvodes"
 
-    def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None):
-        """Integrator over normalized ``grid`` (tau from 0 to 1), cached."""
+    def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None):
+        """Integrator over normalized ``grid`` (tau from 0 to 1), cached.
+
+        ``method`` 'bdf' (default; stiff systems, Newton with the sparse Jacobian) or
+        'adams' (CVODES only: Adams-Moulton with fixed-point iteration, no Jacobian; for
+        non-stiff ODEs such as a crank-angle-resolved engine)."""
         solver = solver or self.solver
-        key = (solver, tuple(np.round(grid, 12)), rtol, atol, max_step)
+        method = method or "bdf"
+        if method not in ("bdf", "adams"):
+            raise InputError(f"method must be 'bdf' or 'adams', got {method!r}")
+        if method == "adams" and solver != "cvodes":
+            raise InputError(
+                f"method='adams' needs an ODE integrated by CVODES; this system has {self.nz} "
+                "algebraic unknowns (IDAS integrates it, with BDF only)",
+                hint="leave method at its default 'bdf' for this system")
+        key = (solver, tuple(np.round(grid, 12)), rtol, atol, max_step, method)
         f = self._integrators.get(key)
         if f is None:
             opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
                     "linear_solver": LINEAR_SOLVER}
             if max_step:
                 opts["max_step_size"] = max_step
+            if method == "adams":
+                opts.update(linear_multistep_method="adams",
+                            nonlinear_solver_iteration="functional")
             if solver == "idas":
                 opts["calc_ic"] = True
                 # atol is in the units of the states; an algebraic unknown's is atol times

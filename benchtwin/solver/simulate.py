@@ -80,7 +80,7 @@ class Simulator:
         return p
 
     def simulate(self, t_end, t0=0.0, dt=None, t=None, inputs=None, params=None, x0=None,
-                 rtol=1e-8, atol=1e-10, solver=None, max_step=None):
+                 rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None):
         """Integrate from ``t0`` to ``t_end`` (s).
 
         Parameters
@@ -97,12 +97,17 @@ class Simulator:
             ``atol`` is in the units of the states; an algebraic unknown's absolute
             tolerance is ``atol`` times its nominal value.
         solver : 'idas' or 'cvodes' (default: cvodes for an ODE, idas for a DAE)
+        method : 'bdf' (default) or 'adams'
+            'adams' (ODEs only): Adams-Moulton without Jacobians, for non-stiff systems
+            (the crank-angle-resolved engine runs 1.8x faster with it at 16 cylinders);
+            a stiff system takes many more steps with it.
 
         Returns
         -------
         Result
         """
         wall = _clock.perf_counter()
+        self._method = method  # the event locator integrates with the same method
         grid = self._grid(t0, t_end, dt, t)
         signals = make_signals(self.s.u_paths, inputs, self.s.u_start, grid)
         p = self.parameter_vector(params)
@@ -254,7 +259,7 @@ class Simulator:
         t0, span = pts[0], pts[-1] - pts[0]
         tau = (pts - t0) / span
         ms = max_step / span if max_step else None
-        F = self.c.integrator(tau, rtol, atol, solver, ms)
+        F = self.c.integrator(tau, rtol, atol, solver, ms, getattr(self, "_method", None))
         args = {"x0": x, "p": np.concatenate([p, ua, ub, [t0, span]])}
         if self.c.nz:
             args["z0"] = z
