@@ -122,19 +122,13 @@ class Component:
         if not isinstance(name, str) or not name.replace("_", "a").isalnum():
             raise ModelDefinitionError(f"component name {name!r} is not a valid identifier",
                                        hint="use letters, digits and underscores")
-        self.name = name
-        self.parent = None
-        self.parameters = {}
-        self.variables = {}
-        self.discretes = {}
-        self.ports = {}
-        self.exposed = {}
-        self.children = {}
-        self.connections = []  # list of lists of ports, as given to connect()
-        self._events = []
-        self._instreams = {}
-        self._balance_checked = False
-        self._ready = True
+        # straight into the instance dict: none of these is a part to register, and a
+        # thousand-component model makes twelve thousand __setattr__ calls fewer
+        self.__dict__.update(
+            name=name, parent=None, parameters={}, variables={}, discretes={}, ports={},
+            exposed={}, children={},
+            connections=[],  # list of lists of ports, as given to connect()
+            _events=[], _instreams={}, _balance_checked=False, _ready=True)
 
     # -- declarations -----------------------------------------------------
     def parameter(self, name, value, unit="1", min=-math.inf, max=math.inf, description=""):
@@ -213,7 +207,8 @@ class Component:
                                        hint="give each parameter, variable and port its own name")
 
     def __setattr__(self, name, value):
-        if getattr(self, "_ready", False):
+        # one isinstance for the common case (a number, a symbol, a medium...)
+        if isinstance(value, _PARTS) and self.__dict__.get("_ready", False):
             if isinstance(value, Component) and name != "parent":
                 if value.parent is not None and value.parent is not self:
                     raise ModelDefinitionError(
@@ -288,6 +283,10 @@ class Component:
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.label}>"
+
+
+#: what assigning to a component attribute registers: a subcomponent or an exposed port
+_PARTS = (Component, Port, SignalPort)
 
 
 def component_at(system, path):

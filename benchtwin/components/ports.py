@@ -85,10 +85,10 @@ class Port:
             self._add(sname, sunit, snom, sstart).is_stream = True
 
     def _add(self, var, unit, nominal, start):
-        v = Variable(f"{self.name}.{var}", self.owner, start=start, unit=unit, nominal=nominal)
+        v = Variable(f"{self.name}.{var}", self.owner, start, unit, nominal)
         v.port = self
         self.variables.append(v)
-        setattr(self, var, v.sym)
+        self.__dict__[var] = v.sym
         return v
 
     @property

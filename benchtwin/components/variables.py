@@ -16,6 +16,7 @@ from ..errors import ModelDefinitionError, ParameterRangeError
 time = ca.SX.sym("time")
 
 _by_hash = {}  # element hash of a symbol -> its declaration
+_symbol = ca.SX.sym
 
 
 def lookup(symbol):
@@ -39,9 +40,9 @@ class Declaration:
         self.owner = owner
         self.unit = unit
         self.description = description
-        self.sym = ca.SX.sym(f"{owner_name(owner)}.{name}" if owner else name)
+        self.sym = sym = _symbol(f"{owner_name(owner)}.{name}" if owner else name)
         self.path = None  # set by flatten
-        _by_hash[self.sym.element_hash()] = self
+        _by_hash[sym.element_hash()] = self
 
     def __repr__(self):
         return f"<{self.kind} {self.path or self.name} [{self.unit}]>"
@@ -107,7 +108,7 @@ class Variable(Declaration):
 
     def __init__(self, name, owner, start=0.0, unit="1", nominal=1.0, fixed=None,
                  description="", min=-math.inf, max=math.inf):
-        super().__init__(name, owner, unit, description)
+        Declaration.__init__(self, name, owner, unit, description)
         self.start = float(start)
         self.nominal = float(nominal) if nominal else 1.0
         self.fixed = fixed

@@ -23,13 +23,10 @@ def incidence(residuals, unknowns):
     >>> incidence([x + y, y * y], [x, y])
     [[0, 1], [1]]
     """
-    rows = [[] for _ in residuals]
     if not residuals or not unknowns:
-        return rows
+        return [[] for _ in residuals]
     sp = ca.jacobian_sparsity(ca.vertcat(*residuals), ca.vertcat(*unknowns))
-    r, c = sp.get_triplet()
-    for i, j in zip(r, c):
-        rows[i].append(j)
-    for row in rows:
-        row.sort()
-    return rows
+    # the transpose's columns are the equations, each with its unknowns in ascending order
+    spt = sp.T
+    colind, row = spt.colind(), spt.row()
+    return [row[colind[i]:colind[i + 1]] for i in range(len(residuals))]
