@@ -181,15 +181,19 @@ class EngineODE:
         self.x0 = np.array([E["w_start"], 0.0])
         self._cache = {}
 
-    def integrator(self, grid, rtol, atol):
-        key = (tuple(grid), rtol, atol)
+    def integrator(self, grid, rtol, atol, method="bdf"):
+        """CVODES with BDF (Newton, sparse QR) or, ``method='adams'``, Adams-Moulton with
+        fixed-point iteration, as benchtwin's ``simulate(method=...)``."""
+        key = (tuple(grid), rtol, atol, method)
         if key not in self._cache:
+            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
+                    "linear_solver": LINEAR_SOLVER}
+            if method == "adams":
+                opts.update(linear_multistep_method="adams",
+                            nonlinear_solver_iteration="functional")
             self._cache[key] = ca.integrator("engine", "cvodes", self.ode, grid[0],
-                                             list(grid[1:]), {
-                                                 "reltol": rtol, "abstol": atol,
-                                                 "max_num_steps": 100000,
-                                                 "linear_solver": LINEAR_SOLVER})
+                                             list(grid[1:]), opts)
         return self._cache[key]
 
-    def simulate(self, grid, g, rtol, atol):
-        return np.array(self.integrator(grid, rtol, atol)(x0=self.x0, p=g)["xf"])
+    def simulate(self, grid, g, rtol, atol, method="bdf"):
+        return np.array(self.integrator(grid, rtol, atol, method)(x0=self.x0, p=g)["xf"])

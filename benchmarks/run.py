@@ -121,11 +121,15 @@ def engine_case(n_cyl, repeats, compile_c=False):
     t["integrator"], _ = clock(lambda: csys.integrator((grid - grid[0]) / ENGINE_T, RTOL, ATOL))
     t["build"] = sum(t.values())
     sim = Simulator(csys)
-    run = lambda params=None: sim.simulate(ENGINE_T, t=grid, inputs={"g": ENGINE_G},  # noqa
-                                           params=params, rtol=RTOL, atol=ATOL)
+    run = lambda params=None, method=None: sim.simulate(  # noqa: E731
+        ENGINE_T, t=grid, inputs={"g": ENGINE_G}, params=params, rtol=RTOL, atol=ATOL,
+        method=method)
     t["first_simulate"], res = clock(run)
     t["simulate"] = median_time(run, repeats)
     t["resimulate_new_params"] = median_time(lambda: run({"brake.b": 0.1 * n_cyl}), repeats)
+    # the engine is not stiff: Adams without Jacobians, for benchtwin and the floor alike
+    adams = run(method="adams")
+    t["simulate_adams"] = median_time(lambda: run(method="adams"), repeats)
     hw_build, hw = clock(lambda: handwritten.EngineODE(n_cyl))
     hw_build += clock(lambda: hw.integrator(grid, RTOL, ATOL))[0]
     t["handwritten_build"] = hw_build
@@ -133,10 +137,16 @@ def engine_case(n_cyl, repeats, compile_c=False):
                                             repeats)
     xf = hw.simulate(grid, ENGINE_G, RTOL, ATOL)
     t["diff_handwritten_rad_s"] = abs(res.final("crankshaft.w") - xf[0, -1])
+    t["handwritten_simulate_adams"] = median_time(
+        lambda: hw.simulate(grid, ENGINE_G, RTOL, ATOL, "adams"), repeats)
+    t["diff_adams_rad_s"] = abs(adams.final("crankshaft.w")
+                                - hw.simulate(grid, ENGINE_G, RTOL, ATOL, "adams")[0, -1])
     sp = scipy_rhs.EngineRHS(n_cyl, ENGINE_G)
     t["scipy_simulate"] = median_time(lambda: sp.simulate(grid, RTOL, ATOL), 1)
     t["diff_scipy_rad_s"] = abs(sp.simulate(grid, RTOL, ATOL)[0, -1] - xf[0, -1])
+    t["scipy_rk45_simulate"] = median_time(lambda: sp.simulate(grid, RTOL, ATOL, "RK45"), 1)
     t["real_time_factor"] = ENGINE_T / t["simulate"]
+    t["real_time_factor_adams"] = ENGINE_T / t["simulate_adams"]
     if compile_c and hasattr(csys, "compile_c"):  # the option of core_speedups.patch
         t["compile_c_s"] = csys.compile_c()
         sim = Simulator(csys)
@@ -209,9 +219,12 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
               f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K")
     for r in erows:
         print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
-              f"{r['simulate'] / r['handwritten_simulate']:.2f}, scipy/bt "
-              f"{r['scipy_simulate'] / r['simulate']:.1f}, "
-              f"{r['real_time_factor']:.1f}x real time"
+              f"{r['simulate'] / r['handwritten_simulate']:.2f} (BDF), "
+              f"{r['simulate_adams'] / r['handwritten_simulate_adams']:.2f} (Adams); "
+              f"scipy BDF / bt Adams {r['scipy_simulate'] / r['simulate_adams']:.1f}, "
+              f"scipy RK45 / bt Adams {r['scipy_rk45_simulate'] / r['simulate_adams']:.1f}; "
+              f"{r['real_time_factor']:.1f}x real time (BDF), "
+              f"{r['real_time_factor_adams']:.1f}x (Adams)"
               + (f" ({r['real_time_factor_compiled_c']:.1f}x with compile_c)"
                  if "real_time_factor_compiled_c" in r else ""))
 
@@ -236,20 +249,28 @@ def _ladder_table(title, lrows, slope):
 
 
 def _engine_table(erows):
-    print("\nengine, crank-angle resolved (1 deg output), 1 s simulated (seconds)")
-    head = ("cyl", "x", "build", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw",
-            "scipy/bt", "x realtime", "C: sim", "C: x rt", "dw hw")
+    print("\nengine, crank-angle resolved (1 deg output), 1 s simulated (seconds); BDF and "
+          "Adams (simulate(method='adams'), the floor the same); scipy BDF (the issue's "
+          "baseline) and RK45 (scipy's best here)")
+    head = ("cyl", "x", "build", "1st sim", "sim BDF", "re-sim", "hw BDF", "bt/hw",
+            "sim Adams", "hw Adams", "bt/hw A", "scipy BDF", "scipy RK45", "BDF/bt A",
+            "RK45/bt A", "x rt A", "C: sim", "C: x rt", "dw hw")
     print(" ".join(f"{h:>10}" for h in head))
     for r in erows:
         print(" ".join(f"{c:>10}" for c in (
             r["cylinders"], r["states"], fmt(r["build"]), fmt(r["first_simulate"]),
             fmt(r["simulate"], ".4f"), fmt(r["resimulate_new_params"], ".4f"),
-            fmt(r["handwritten_simulate"], ".4f"), fmt(r["scipy_simulate"], ".4f"),
+            fmt(r["handwritten_simulate"], ".4f"),
             fmt(r["simulate"] / r["handwritten_simulate"], ".2f"),
-            fmt(r["scipy_simulate"] / r["simulate"], ".2f"), fmt(r["real_time_factor"], ".1f"),
+            fmt(r["simulate_adams"], ".4f"), fmt(r["handwritten_simulate_adams"], ".4f"),
+            fmt(r["simulate_adams"] / r["handwritten_simulate_adams"], ".2f"),
+            fmt(r["scipy_simulate"], ".4f"), fmt(r["scipy_rk45_simulate"], ".4f"),
+            fmt(r["scipy_simulate"] / r["simulate_adams"], ".1f"),
+            fmt(r["scipy_rk45_simulate"] / r["simulate_adams"], ".1f"),
+            fmt(r["real_time_factor_adams"], ".1f"),
             fmt(r.get("simulate_compiled_c"), ".4f"),
             fmt(r.get("real_time_factor_compiled_c"), ".1f"),
-            fmt(r["diff_handwritten_rad_s"], ".1e"))))
+            fmt(max(r["diff_handwritten_rad_s"], r["diff_adams_rad_s"]), ".1e"))))
 
 
 def plot(lrows, path, orows=()):

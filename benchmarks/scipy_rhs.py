@@ -220,8 +220,10 @@ class EngineRHS:
         tau = np.sum((self.g * p - 1.0e5) * self.A * dx)
         return [(tau - self.b * w) / self.J, w]
 
-    def simulate(self, grid, rtol, atol):
-        sol = solve_ivp(self.rhs, (grid[0], grid[-1]), self.x0, method="BDF", t_eval=grid,
+    def simulate(self, grid, rtol, atol, method="BDF"):
+        """solve_ivp with ``method`` (BDF, what the issue prescribes; RK45 suits this
+        non-stiff ODE better)."""
+        sol = solve_ivp(self.rhs, (grid[0], grid[-1]), self.x0, method=method, t_eval=grid,
                         rtol=rtol, atol=atol)
         if not sol.success:
             raise RuntimeError(sol.message)
