@@ -185,8 +185,11 @@ def structure(flat, merge_common=None):
     solved_syms, solved_exprs = [], []
     keep_eq, keep_var = [], []
     chain_syms, chain_exprs, fill_kept = [], [], []  # every solvable block, in BLT order
-    fill = _FillTracker(rows, incidence(res, [s.sym for s in states]),
-                        [_is_stream(u) for u in unknowns])
+    # which unknowns carry a stream value; the declarations say it without a lookup
+    # unless index reduction renumbered the unknowns
+    streams = [False] * len(states) + [bool(v.is_stream) for v in algebraic] \
+        if not dummies else [_is_stream(u) for u in unknowns]
+    fill = _FillTracker(rows, incidence(res, [s.sym for s in states]), streams)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
     pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
@@ -242,13 +245,19 @@ def structure(flat, merge_common=None):
         guess = {sym.element_hash(): e for sym, e in zip(chain_syms, full)}
         z_init = [guess.get(v.element_hash(), v) for v in z]
 
+    # every original symbol in one substitution: aliases go straight to their canonical
+    # symbol's solution (solutions hold no alias, they were found after elimination)
+    old_syms, new_exprs = [], []
+    if subst_old:
+        old_syms.append(ca.vertcat(*subst_old))
+        new_exprs.append(ca.vertcat(*subst_new))
+    if alias_sub is not None:
+        old_syms.append(alias_sub[0])
+        new_exprs.append(ca.substitute(alias_sub[1], old_syms[0], new_exprs[0])
+                         if subst_old else alias_sub[1])
+
     def express(exprs):
-        out = exprs
-        if alias_sub is not None:
-            out = ca.substitute(out, [alias_sub[0]], [alias_sub[1]])
-        if subst_old:
-            out = ca.substitute(out, [ca.vertcat(*subst_old)], [ca.vertcat(*subst_new)])
-        return out
+        return ca.substitute(exprs, old_syms, new_exprs) if old_syms else exprs
 
     paths, exprs, units = [], [], {}
     for v in flat.variables:
