@@ -1,7 +1,7 @@
 """Where the ladder's simulate time goes: IDAS counters and DAE sizes, benchtwin beside the
 hand-written model, at one size.
 
-    python benchmarks/ladder_stats.py [components]      (default 999)
+    python benchmarks/ladder_stats.py [components] [--one-way]     (default 999, two-way parts)
 """
 
 import os
@@ -30,7 +30,7 @@ def sizes(f, n_x, n_z):
             ca.Function("j", args, [jac]).n_instructions(), jac.nnz(), int(rows.max()))
 
 
-def main(components=999):
+def main(components=999, one_way=False):
     n = ladder.branches_for(components)
     grid = np.linspace(0.0, 600.0, 61)
     hw = handwritten.LadderDAE(n)
@@ -38,7 +38,7 @@ def main(components=999):
     hw_stats = hw.integrator(grid, 1e-6, 1e-6).stats()
     hw_f = ca.Function("hw", [ca.SX.sym("t"), hw.dae["x"], hw.dae["z"], hw.dae["p"]],
                        [hw.dae["ode"], hw.dae["alg"]])
-    c = CompiledSystem(structure(flatten(ladder.cooling_ladder(n))))
+    c = CompiledSystem(structure(flatten(ladder.cooling_ladder(n, allow_flow_reversal=not one_way))))
     Simulator(c).simulate(600.0, t=grid, inputs=ladder.LADDER_INPUTS, rtol=1e-6, atol=1e-6)
     bt_stats = c.last_integrator_stats  # of the last span integrated
     print(f"ladder, {ladder.ladder_components(n)} components, 600 s, rtol = atol = 1e-6")
@@ -53,4 +53,4 @@ def main(components=999):
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 999)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 999, "--one-way" in sys.argv)
