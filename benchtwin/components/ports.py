@@ -88,7 +88,7 @@ class Port:
         v = Variable(f"{self.name}.{var}", self.owner, start, unit, nominal)
         v.port = self
         self.variables.append(v)
-        self.__dict__[var] = v.sym
+        setattr(self, var, v.sym)
         return v
 
     @property
