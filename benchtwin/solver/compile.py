@@ -220,6 +220,7 @@ class CompiledSystem:
                                   hint="simulate without compile_c, or check the compiler")
         self.span_dae = ca.external("span_dae", lib)
         self._integrators = {}
+        self._prebuilt_functions = None
         self.compiled_library = lib
         return _t.perf_counter() - tic
 
@@ -247,6 +248,7 @@ class CompiledSystem:
         self.p = ca.SX.sym("p", self.np)
         self.u = ca.SX.sym("u", self.nu)
         self._integrators = {}
+        self._prebuilt_functions = None
 
     def output_map(self, n):
         """``out`` mapped over ``n`` time points, built once per ``n``."""
@@ -293,9 +295,31 @@ class CompiledSystem:
                 # 299 components, 134 with its tolerance scaled (the states alone need 114)
                 opts["abstolv"] = list(self._abstol(atol))
                 del opts["abstol"]
-            f = ca.integrator("span", solver, self.span_dae, 0.0, list(grid[1:]), opts)
+            f = _integrator(solver, self.span_dae, grid, opts, self._prebuilt())
             self._integrators[key] = f
         return f
+
+    def _prebuilt(self):
+        """Functions every IDAS/CVODES integrator of ``span_dae`` builds, built once.
+
+        Each integrator (a new output grid, tolerance or method) makes its own
+        ``jacF``, the Jacobian of ``[ode; alg]`` with respect to ``[x; z]`` by
+        CasADi's symbolic AD, and ``daeF``: 0.19 s of the 0.2 s it takes to create
+        one for the 1,000-component ladder, 2.7 s at 10,000. The same factory calls
+        made here, once, and handed over through CasADi's ``cache`` option give the
+        identical functions, so an integrator for another grid takes 0.01 s. A
+        compiled ``span_dae`` (:meth:`compile_c`) carries its own Jacobian: not used.
+        """
+        if not self.span_dae.is_a("SXFunction"):
+            return {}
+        made = self.__dict__.get("_prebuilt_functions")
+        if made is None:
+            f = self.span_dae
+            made = {"jacF": f.factory("jacF", ["t", "x", "z", "p", "u"],
+                                      ["jac:ode:x", "jac:alg:x", "jac:ode:z", "jac:alg:z"]),
+                    "daeF": f.factory("daeF", ["t", "x", "z", "p", "u"], ["ode", "alg"])}
+            self._prebuilt_functions = made
+        return made
 
     def _abstol(self, atol):
         """Absolute tolerances of ``[x, z]``: ``atol`` for states, ``atol`` times the nominal
@@ -303,6 +327,19 @@ class CompiledSystem:
         nominal = np.abs(np.asarray(self.info.z_nominal, dtype=float))
         nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
         return np.concatenate([np.full(self.nx, float(atol)), float(atol) * nominal])
+
+
+def _integrator(solver, dae, grid, opts, prebuilt):
+    """``ca.integrator`` over ``grid`` with ``prebuilt`` functions in its cache (a CasADi
+    without the ``cache`` option builds them itself)."""
+    if prebuilt:
+        try:
+            return ca.integrator("span", solver, dae, 0.0, list(grid[1:]),
+                                 dict(opts, cache=prebuilt))
+        except RuntimeError as exc:
+            if "cache" not in str(exc):
+                raise
+    return ca.integrator("span", solver, dae, 0.0, list(grid[1:]), opts)
 
 
 def _vec(items):
