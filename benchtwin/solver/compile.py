@@ -149,8 +149,10 @@ class CompiledSystem:
         self.events = ca.Function("events", ins, [_vec([e.condition for e in s.events])],
                                   names, ["g"])
         self.event_updates = []
-        phash = {sym.element_hash(): k for k, sym in enumerate(s.p)}
-        xhash = {sym.element_hash(): k for k, sym in enumerate(s.x)}
+        # indices of the parameters and states an event sets (30,000 parameters hashed
+        # for nothing cost 25 ms in a system without events)
+        phash = {sym.element_hash(): k for k, sym in enumerate(s.p)} if s.events else {}
+        xhash = {sym.element_hash(): k for k, sym in enumerate(s.x)} if s.events else {}
         for ev in s.events:
             pk = [phash[ca.SX(k).element_hash()] for k in ev.update]
             xk = [xhash[ca.SX(k).element_hash()] for k in ev.reinit]
