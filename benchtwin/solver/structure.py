@@ -148,14 +148,20 @@ def structure(flat, merge_common=None):
 
     remaining = [v for h, v in decls.items() if h not in aliases]
     res = [e.residual for e in equations]
-    der_decls = _derivatives_used(res, {v.sym.element_hash(): v for v in remaining})
+    # one sparsity pattern of the residuals on every derivative and variable symbol
+    # serves the derivatives used, the incidence on the unknowns and that on the states
+    # (three passes over the residuals before)
+    candidates = _derivative_candidates(remaining)
+    pattern = _Pattern(res, [d.sym for d in candidates] + [v.sym for v in remaining])
+    der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
+                                     if k < len(candidates)])
 
     # -- matching with states known: unknowns are der(states) and algebraics
     state_h = {d.of.sym.element_hash() for d in der_decls}
     states = [v for v in remaining if v.sym.element_hash() in state_h]
     algebraic = [v for v in remaining if v.sym.element_hash() not in state_h]
     unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
-    rows = incidence(res, unknowns)
+    rows = pattern.rows(unknowns)
     matching = maximum_matching(rows, len(unknowns))
     if len(matching) < len(res) or len(res) != len(unknowns):
         # a perfect matching here implies one with der(x) counted as x, so the
@@ -189,7 +195,9 @@ def structure(flat, merge_common=None):
     # unless index reduction renumbered the unknowns
     streams = [False] * len(states) + [bool(v.is_stream) for v in algebraic] \
         if not dummies else [_is_stream(u) for u in unknowns]
-    fill = _FillTracker(rows, incidence(res, [s.sym for s in states]), streams)
+    state_rows = incidence(res, [s.sym for s in states]) if dummies else \
+        pattern.rows([s.sym for s in states])
+    fill = _FillTracker(rows, state_rows, streams)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
     pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
@@ -517,6 +525,48 @@ def _only_parameters(expr, param_hashes):
 def _is_stream(sym):
     d = lookup(sym)
     return bool(getattr(d, "is_stream", False))
+
+
+def _derivative_candidates(decls):
+    """Every derivative declaration (der(x), der2(x)...) of the variables ``decls``."""
+    out = []
+    for v in decls:
+        d = v
+        while d.der_sym is not None:
+            d = lookup(d.der_sym)
+            out.append(d)
+    return out
+
+
+def _sorted_derivatives(ders):
+    return sorted(ders, key=lambda d: (d.order, d.of.path or ""))
+
+
+class _Pattern:
+    """Which of ``symbols`` each residual uses, from one CasADi sparsity call; ``rows``
+    gives the incidence on any list of those symbols (as :func:`incidence` would)."""
+
+    def __init__(self, residuals, symbols):
+        self.n_rows = len(residuals)
+        self.column = {s.element_hash(): k for k, s in enumerate(symbols)}
+        if residuals and symbols:
+            spt = ca.jacobian_sparsity(ca.vertcat(*residuals), ca.vertcat(*symbols)).T
+            colind, row = spt.colind(), spt.row()
+            self._cols = [row[colind[i]:colind[i + 1]] for i in range(self.n_rows)]
+        else:
+            self._cols = [[] for _ in range(self.n_rows)]
+
+    def used_columns(self):
+        return sorted({c for cols in self._cols for c in cols})
+
+    def rows(self, unknowns):
+        index = {self.column[u.element_hash()]: j for j, u in enumerate(unknowns)}
+        out = []
+        for cols in self._cols:
+            r = [index[c] for c in cols if c in index]
+            r.sort()
+            out.append(r)
+        return out
 
 
 def _derivatives_used(residuals, decls):
