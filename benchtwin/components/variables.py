@@ -21,9 +21,16 @@ _symbol = ca.SX.sym
 
 def lookup(symbol):
     """Return the declaration that owns ``symbol`` (or None)."""
-    if not isinstance(symbol, ca.SX) or not symbol.is_symbolic() or symbol.numel() != 1:
+    if not isinstance(symbol, ca.SX):
         return None
-    return _by_hash.get(symbol.element_hash())
+    # only declared symbols are registered, and each stays alive with its declaration, so
+    # the hash of an expression or a constant is never found: no is_symbolic() call
+    # (half a microsecond through the bindings; structure looks up 16,000 symbols at
+    # 1,000 components)
+    try:
+        return _by_hash.get(symbol.element_hash())
+    except RuntimeError:  # not a scalar
+        return None
 
 
 class Declaration:

@@ -150,7 +150,7 @@ class CompiledSystem:
                                   names, ["g"])
         self.event_updates = []
         # indices of the parameters and states an event sets (30,000 parameters hashed
-        # for nothing cost 25 ms in a system without events)
+        # for nothing cost 40 ms in a system without events)
         phash = {sym.element_hash(): k for k, sym in enumerate(s.p)} if s.events else {}
         xhash = {sym.element_hash(): k for k, sym in enumerate(s.x)} if s.events else {}
         for ev in s.events:
