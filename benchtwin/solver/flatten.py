@@ -203,12 +203,12 @@ def flatten(root, interface=None):
         _physical_equations(cs, connection_equations, connection_residuals)
         for port in cs.ports:
             for k, sv in enumerate(port.stream_vars):
-                stream_of[sv.sym.element_hash()] = (cs, port, k)
+                stream_of[id(sv)] = (cs, port, k)  # by declaration: no binding call
     connection_residuals.build()
 
     values, cache, exact = [], {}, []
     for sv in streams:
-        cs, port, k = stream_of[sv.sym.element_hash()]
+        cs, port, k = stream_of[id(sv)]
         value = _mixing(cs, port, k, cache)
         if isinstance(value, _ExactMix):
             exact.append((len(values), value))

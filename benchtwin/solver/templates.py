@@ -229,6 +229,16 @@ def _own_symbols(comp):
     return keys, syms
 
 
+def _own_syms(comp):
+    """The symbols of :func:`_own_symbols` alone (a replay needs no keys)."""
+    syms = [d.sym for d in comp.parameters.values()]
+    syms += [d.sym for d in comp.variables.values()]
+    syms += [d.sym for d in comp.discretes.values()]
+    for p in comp.ports.values():
+        syms += [v.sym for v in p.variables]
+    return syms
+
+
 def _instream_keys(comp):
     out = []
     for ins in comp._instreams.values():
@@ -366,7 +376,7 @@ def _replay_symbols(comp, template, instream_values=None):
         for port_name, index in template.instream_keys:
             comp.instream(comp.ports[port_name].variables[index].sym)
         instream_values = [ins.sym for ins in comp._instreams.values()]
-    _, syms = _own_symbols(comp)
+    syms = _own_syms(comp)
     syms += instream_values
     for key, order in template.derivative_keys:
         decl = _declaration(comp, key)
