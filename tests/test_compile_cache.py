@@ -5,6 +5,7 @@ import sys
 import numpy as np
 
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
+from benchtwin.solver.initialize import _sparse_newton
 
 sys.path.insert(0, "benchmarks")
 try:
@@ -33,5 +34,6 @@ def test_second_grid_reuses_the_jacobian_and_matches_a_fresh_system():
     assert csys._prebuilt()["jacF"] is jac      # built once, handed to both
     # the handed-over Jacobian is the one IDAS would have built: same numbers, bit for bit
     fresh = _system()
+    _sparse_newton(fresh)                        # initialization as in csys (its own Newton)
     fresh._prebuilt = dict                       # no prebuilt functions: IDAS builds its own
     assert np.array_equal(again, _run(fresh, 300.0, dt=2.0))

@@ -8,6 +8,7 @@ import numpy as np
 from ..components.variables import time
 from ..errors import InitializationError
 from .nonlinear import NonlinearSolver
+from .sparse_newton import SparseNewton
 
 
 @dataclass
@@ -40,6 +41,16 @@ def algebraic_solver(csys):
     return csys._alg_solver
 
 
+def _sparse_newton(csys):
+    """:class:`SparseNewton` on the integrators' prebuilt functions, cached on ``csys``
+    (None for a system integrated from compiled C code, which carries its own)."""
+    if "_sparse_newton" not in csys.__dict__:
+        fns = csys._prebuilt() if hasattr(csys, "_prebuilt") else {}
+        csys._sparse_newton = SparseNewton(fns["daeF"], fns["jacF"], csys.info.z_nominal) \
+            if "jacF" in fns else None
+    return csys._sparse_newton
+
+
 def consistent_initial(csys, x0, z_guess, p, u0, t0, tol=1e-8):
     """Solve the algebraic unknowns at ``t0``; return ``(z0, InitReport)``.
 
@@ -68,10 +79,15 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
                         inputs=dict(zip(s.u_paths, map(float, u0))))
     if csys.nz == 0:
         return np.zeros(0), report
-    solver = algebraic_solver(csys)
     z_guess = np.array(csys.z_init(x0, z_guess, p, u0, t0)).ravel()
-    q = np.concatenate([x0, p, u0, [t0]])
-    z0, res, method = solver.solve(z_guess, q)
+    fast = _sparse_newton(csys)
+    solved = fast.solve(z_guess, np.asarray(x0, dtype=float),
+                        np.concatenate([p, u0, u0, [t0, 1.0]])) if fast else None
+    if solved is not None and solved[1] < 1e-9:
+        (z0, res), method = solved, "newton"
+    else:  # the rootfinder with its line-search variants and least squares
+        q = np.concatenate([x0, p, u0, [t0]])
+        z0, res, method = algebraic_solver(csys).solve(z_guess, q)
     report.solved = dict(zip(s.z_paths, map(float, z0)))
     report.residual, report.method = res, method
     if not res < tol * max(1.0, 1.0):

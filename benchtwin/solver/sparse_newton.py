@@ -1,0 +1,90 @@
+"""Newton's method on the algebraic equations with the integrators' own sparse Jacobian.
+
+Consistent initialization used to build a CasADi rootfinder, whose symbolic
+Jacobian cost as much as the integrator's (0.17 s on a 1,000-component
+cooling ladder). The integrators' Jacobian function already holds
+``d alg / d z``: here it is evaluated into scipy's sparse LU. Whatever this
+cannot solve (a singular Jacobian at the guess, a stalled line search) is
+left to :class:`.nonlinear.NonlinearSolver` and its fallbacks.
+"""
+
+import numpy as np
+from scipy.sparse import csc_matrix
+from scipy.sparse.linalg import splu
+
+
+class SparseNewton:
+    """Solve ``alg(x, z, p, u, t) = 0`` for ``z`` with the functions ``daeF`` and ``jacF``
+    (inputs ``t, x, z, p, u`` of the span DAE: normalized time, states, algebraics,
+    ``[p, u_a, u_b, t0, span]`` and nothing)."""
+
+    def __init__(self, daeF, jacF, nominal):
+        self.daeF, self.jacF = daeF, jacF
+        self.scale = np.maximum(np.abs(np.asarray(nominal, dtype=float)), 1e-12)
+        k = jacF.index_out("jac_alg_z")
+        sp = jacF.sparsity_out(k)
+        self.shape = (sp.size1(), sp.size2())
+        self.colind, self.row = np.array(sp.colind()), np.array(sp.row())
+        self._alg = daeF.index_out("alg")
+        self._jac = k
+
+    def _evaluate(self, f, args, k, size):
+        buf, run = f.buffer()
+        keep = [np.ascontiguousarray(a, dtype=float) for a in args]
+        for i, a in enumerate(keep):
+            buf.set_arg(i, memoryview(a))
+        out = np.zeros(size)
+        buf.set_res(k, memoryview(out))
+        run()
+        return out
+
+    def solve(self, z0, x, p_span, max_iter=60, abstol=1e-12, steptol=1e-14, accept=1e-9,
+              max_stalls=5):
+        """Return ``(z, max |alg|)``, or None where Newton cannot go on.
+
+        Steps are backtracked on the largest residual. Where no step lowers it, Newton
+        is either at the residual's rounding floor (below ``accept``: done) or at a
+        point whose Jacobian misleads it (a network of ``Q|Q|`` laws at zero flow):
+        there the shortest trial step is taken anyway, at most ``max_stalls`` times,
+        which moves it off that point (the rootfinder's full-step variant did the same
+        job).
+        """
+        t, u = np.zeros(1), np.zeros(0)
+        g = lambda z: self._evaluate(self.daeF, (t, x, z, p_span, u), self._alg,  # noqa: E731
+                                     len(z0))
+        z = np.asarray(z0, dtype=float).copy()
+        r = g(z)
+        norm = np.max(np.abs(r)) if r.size else 0.0
+        stalls = 0
+        for _ in range(max_iter):
+            if not np.isfinite(norm):
+                return None
+            if norm <= abstol:
+                break
+            data = self._evaluate(self.jacF, (t, x, z, p_span, u), self._jac, len(self.row))
+            try:
+                lu = splu(csc_matrix((data, self.row, self.colind), shape=self.shape))
+            except RuntimeError:  # singular at this point
+                return None
+            step = lu.solve(-r)
+            if not np.all(np.isfinite(step)):
+                return None
+            lam = 1.0
+            while True:  # backtracking on the largest residual
+                z_new = z + lam * step
+                r_new = g(z_new)
+                n_new = np.max(np.abs(r_new))
+                if np.isfinite(n_new) and n_new < norm:
+                    break
+                lam *= 0.5
+                if lam < 1e-5:
+                    break
+            if not (np.isfinite(n_new) and n_new < norm):
+                stalls += 1
+                if norm < accept or stalls > max_stalls or not np.isfinite(n_new):
+                    return z, float(norm)
+            small_step = np.max(np.abs(lam * step) / self.scale) <= steptol
+            z, r, norm = z_new, r_new, n_new
+            if small_step:
+                break
+        return z, float(norm)
