@@ -99,7 +99,7 @@ class Simulator:
         solver : 'idas' or 'cvodes' (default: cvodes for an ODE, idas for a DAE)
         method : 'bdf' (default) or 'adams'
             'adams' (ODEs only): Adams-Moulton without Jacobians, for non-stiff systems
-            (the crank-angle-resolved engine runs 1.8x faster with it at 16 cylinders);
+            (the crank-angle-resolved engine runs 1.6x faster with it at 16 cylinders);
             a stiff system takes many more steps with it.
 
         Returns
