@@ -424,7 +424,7 @@ def _exact_mixes(requests):
     by_size = {}
     for members in by_set.values():
         ports = members[0][1].cs.ports
-        by_size.setdefault((len(ports), _may_supply(ports)), []).append(members)
+        by_size.setdefault((len(ports), _supply_kinds(ports)), []).append(members)
     out = []
     for (n, supplies), sets in by_size.items():
         column = []
@@ -445,31 +445,40 @@ def _exact_mixes(requests):
 _MEANS = {}
 
 
-def _may_supply(ports):
+#: how a port's flow may cross its junction, from its bounds (``allow_flow_reversal``)
+NO_SUPPLY, EITHER_WAY, SUPPLY_ONLY = 0, 1, 2
+
+
+def _supply_kinds(ports):
     """Per port: can fluid enter the junction from it? Not if its flow is bounded
-    ``m_flow >= 0`` (into its component only, e.g. ``allow_flow_reversal=False``)."""
-    return tuple(not (p.flow_var.min >= 0.0) for p in ports)
+    ``m_flow >= 0`` (into its component only, e.g. ``allow_flow_reversal=False``); only
+    that way if ``m_flow <= 0``."""
+    return tuple(NO_SUPPLY if p.flow_var.min >= 0.0 else
+                 SUPPLY_ONLY if p.flow_var.max <= 0.0 else EITHER_WAY for p in ports)
 
 
 def _means_function(n, supplies=None):
     """Function of [m_flow(n); h(n); eps] -> for each port i, the inflow-weighted mean of
     h over the other ports (Modelica's inStream at port i), built once per n.
 
-    ``supplies`` (per port, default all True): ports that cannot supply the junction
-    are left out of the means, unless no other port could (then every other port counts,
-    as without bounds); a mean over a single supplier is its value, exactly.
+    ``supplies`` (per port, :func:`_supply_kinds`, default all EITHER_WAY): ports that
+    cannot supply the junction are left out of the means, unless no other port could
+    (then every other port counts, as without bounds); a mean over a single supplier is
+    its value, exactly; a port that only supplies is weighted by its inflow without the
+    two-sided switch (:func:`one_way_inflow_weight`).
     """
-    supplies = tuple(supplies) if supplies is not None else (True,) * n
+    supplies = tuple(supplies) if supplies is not None else (EITHER_WAY,) * n
     key = (n, supplies)
     if key not in _MEANS:
         v = ca.SX.sym("v", 2 * n + 1)
         m, h, eps = v[:n], v[n:2 * n], v[2 * n]
-        w = inflow_weight(m, eps)
+        w = ca.vertcat(*[one_way_inflow_weight(m[j], eps) if supplies[j] == SUPPLY_ONLY
+                         else inflow_weight(m[j], eps) for j in range(n)])
         wh = w * h
         means = []
         for i in range(n):
             others = [j for j in range(n) if j != i]
-            sources = [j for j in others if supplies[j]] or others
+            sources = [j for j in others if supplies[j] != NO_SUPPLY] or others
             if len(sources) == 1:
                 means.append(h[sources[0]])
                 continue
@@ -485,7 +494,7 @@ def _means_function(n, supplies=None):
 def _weighted_sums(ports, k, nominal):
     """(sum w h, sum w) over ``ports`` that may supply the node (all if none may),
     w the smooth inflow into the node."""
-    ports = [p for p, may in zip(ports, _may_supply(ports)) if may] or ports
+    ports = [p for p, kind in zip(ports, _supply_kinds(ports)) if kind != NO_SUPPLY] or ports
     f = _weighting_function(len(ports))
     num, den = f(ca.vertcat(*[p.flow_var.sym for p in ports]),
                  ca.vertcat(*[p.stream_vars[k].sym for p in ports]),
@@ -509,6 +518,15 @@ def inflow_weight(m, eps):
     a = ca.fabs(m)
     # = (sqrt(m^2 + eps^2) - |m|)/2 + (|m| - m)/2, the first term as eps^2/(2 (sqrt + |m|))
     return 0.5 * eps * eps / (ca.sqrt(m * m + eps * eps) + a) + 0.5 * (a - m)
+
+
+def one_way_inflow_weight(m, eps):
+    """Inflow weight of a port that only supplies its node (``m <= 0``): ``s + eps^2 /
+    (s + eps)`` with ``s = max(-m, 0)``, the inflow itself within ``eps^2 / s`` above
+    ``eps``, and ``eps`` when the flow stops, so a mean over such ports stays defined.
+    Four operations where the two-sided switch takes eight."""
+    s = ca.fmax(-m, 0.0)
+    return s + eps * eps / (s + eps)
 
 
 def _weighting_function(n):

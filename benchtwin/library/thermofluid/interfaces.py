@@ -124,9 +124,10 @@ class PartialTwoPort(Component):
         """Stream equations of a part holding no coolant: enthalpy passes through."""
         h_in_a = self.instream(self.port_a.h_outflow)
         if not self.allow_flow_reversal:
-            # nothing leaves through port_a: its outflow value is never mixed in,
-            # so it repeats what arrives there instead of asking for port_b's side
-            return [self.port_a.h_outflow == h_in_a, self.port_b.h_outflow == h_in_a]
+            # nothing leaves through port_a: its outflow value is never mixed in, so it
+            # is port_b's (an alias, eliminated) instead of asking for port_b's side
+            return [self.port_a.h_outflow == self.port_b.h_outflow,
+                    self.port_b.h_outflow == h_in_a]
         return [self.port_a.h_outflow == self.instream(self.port_b.h_outflow),
                 self.port_b.h_outflow == h_in_a]
 
