@@ -95,3 +95,14 @@ def test_a_junction_no_neighbour_can_supply_falls_back_to_all_ports():
     assert np.all(np.isfinite(one["feed.port_b.h_outflow"]))
     for path in ("jacket.T", "rad.T", "feed.T"):
         np.testing.assert_allclose(one[path], two[path], rtol=1e-7, atol=1e-7, err_msg=path)
+
+
+def test_one_way_inflow_weight_is_the_inflow_and_stays_positive():
+    from benchtwin.solver.flatten import MIXING_FLOW_SMALL, one_way_inflow_weight
+    eps = MIXING_FLOW_SMALL
+    for s in (1e-2, 1.0, 30.0):  # kg/s supplied (m = -s)
+        w = float(one_way_inflow_weight(-s, eps))
+        assert abs(w - s) <= eps * eps / s * 1.0000001
+    assert float(one_way_inflow_weight(0.0, eps)) == pytest.approx(eps)
+    # a flow that rounding left slightly the wrong way still weighs eps, never less
+    assert float(one_way_inflow_weight(1e-12, eps)) == pytest.approx(eps)
