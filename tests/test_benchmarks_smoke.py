@@ -117,3 +117,19 @@ def test_one_way_ladder_matches_the_hand_written_model_on_every_state():
     assert min(res.final(f"rad{i}.m_flow") for i in range(n)) < 1e-6  # starved branches
     worst = max(abs(res.final(k) - ref[k]) for k in ref)
     assert worst < 1e-5, worst
+
+
+def test_one_way_ladder_integrates_at_rtol_1e_10():
+    """IDAS's own consistency pass fails on this network at rtol 1e-10 (no smaller
+    residual than its rounding), although initialization has solved the algebraic
+    equations: the span then starts from them as they are, and ends where the
+    hand-written model does."""
+    n, rtol = ladder.branches_for(299), 1e-10
+    grid = np.linspace(0.0, 600.0, 31)
+    hw = handwritten.LadderDAE(n)
+    ref = hw.final(hw.simulate(grid, ladder.LADDER_INPUTS, rtol, rtol))
+    res = bt.simulate(ladder.cooling_ladder(n, allow_flow_reversal=False), 600.0, t=grid,
+                      inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
+    assert ref["jacket.T"] - ladder.T0 > 5.0
+    worst = max(abs(res.final(k) - ref[k]) for k in ref)
+    assert worst < 1e-5, worst

@@ -264,12 +264,14 @@ class CompiledSystem:
         """'idas' for a DAE, 'cvodes' for an ODE."""
         return "idas" if self.nz else "cvodes"
 
-    def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None):
+    def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None,
+                   calc_ic=True):
         """Integrator over normalized ``grid`` (tau from 0 to 1), cached.
 
         ``method`` 'bdf' (default; stiff systems, Newton with the sparse Jacobian) or
         'adams' (CVODES only: Adams-Moulton with fixed-point iteration, no Jacobian; for
-        non-stiff ODEs such as a crank-angle-resolved engine)."""
+        non-stiff ODEs such as a crank-angle-resolved engine). ``calc_ic=False``: IDAS
+        takes the algebraic start values as they are (already consistent)."""
         solver = solver or self.solver
         method = method or "bdf"
         if method not in ("bdf", "adams"):
@@ -279,7 +281,7 @@ class CompiledSystem:
                 f"method='adams' needs an ODE integrated by CVODES; this system has {self.nz} "
                 "algebraic unknowns (IDAS integrates it, with BDF only)",
                 hint="leave method at its default 'bdf' for this system")
-        key = (solver, tuple(np.round(grid, 12)), rtol, atol, max_step, method)
+        key = (solver, tuple(np.round(grid, 12)), rtol, atol, max_step, method, calc_ic)
         f = self._integrators.get(key)
         if f is None:
             opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
@@ -290,7 +292,7 @@ class CompiledSystem:
                 opts.update(linear_multistep_method="adams",
                             nonlinear_solver_iteration="functional")
             if solver == "idas":
-                opts["calc_ic"] = True
+                opts["calc_ic"] = bool(calc_ic)
                 # atol is in the units of the states; an algebraic unknown's is atol times
                 # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
                 # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at

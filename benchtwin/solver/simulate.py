@@ -120,6 +120,7 @@ class Simulator:
                 x[idx[path]] = float(val)
         u_at = lambda tt: np.array([sg.at(tt) for sg in signals])  # noqa: E731
         z, report = consistent_initial(self.c, x, self.s.z_start, p, u_at(grid[0]), grid[0])
+        z_solved = True  # z solves the algebraic equations at the start of the next span
         bps = set()
         for sg in signals:
             bps.update(b for b in sg.breakpoints() if grid[0] < b < grid[-1])
@@ -144,7 +145,8 @@ class Simulator:
                     break
                 ua = np.array([sg.at(ta) for sg in signals])
                 ub = np.array([sg.before(tb) if not sg.linear else sg.at(tb) for sg in signals])
-                xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver, max_step)
+                xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver, max_step,
+                                         z_solved=z_solved)
                 hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub, rtol, atol)
                 if hit is None:
                     n_out = len(idx)
@@ -153,10 +155,12 @@ class Simulator:
                     P[:, k + 1:k + 1 + n_out] = p[:, None]
                     k += n_out
                     x, z, ta = xs[:, -1], zs[:, -1], tb
+                    z_solved = False
                     if tb in bps and self.c.nz:
                         # inputs jump at tb: the algebraics jump with them, so the row
                         # at tb holds right-continuous values, as the inputs do
                         z, _ = consistent_initial(self.c, x, z, p, u_at(tb), tb)
+                        z_solved = True
                         if abs(grid[k] - tb) <= 1e-12 * max(1.0, abs(tb)):
                             Z[:, k] = z
                     break
@@ -167,7 +171,7 @@ class Simulator:
                 P[:, k + 1:k + 1 + n_out] = p[:, None]
                 k += n_out
                 x, p = self._apply_event(ev_index, xe, ze, p, te, signals)
-                z = ze
+                z, z_solved = ze, False
                 events.append((te, self.s.events[ev_index].origin, self.s.events[ev_index].label))
                 ta = te
                 if len(events) > 10000:
@@ -253,7 +257,7 @@ class Simulator:
         n = int(round((t_end - t0) / dt)) if dt else 500
         return np.linspace(t0, t_end, max(n, 1) + 1)
 
-    def _integrate(self, pts, x, z, p, ua, ub, rtol, atol, solver, max_step):
+    def _integrate(self, pts, x, z, p, ua, ub, rtol, atol, solver, max_step, z_solved=False):
         if self.c.nx == 0:
             return self._quasi_static(pts, z, p, ua, ub, atol)
         t0, span = pts[0], pts[-1] - pts[0]
@@ -263,9 +267,19 @@ class Simulator:
         args = {"x0": x, "p": np.concatenate([p, ua, ub, [t0, span]])}
         if self.c.nz:
             args["z0"] = z
+        outputs = ("xf", "zf") if self.c.nz else ("xf",)
         try:
-            sol, self.c.last_integrator_stats = call_into_numpy(
-                F, args, ("xf", "zf") if self.c.nz else ("xf",))
+            try:
+                sol, self.c.last_integrator_stats = call_into_numpy(F, args, outputs)
+            except RuntimeError as exc:
+                if not (z_solved and "IDACalcIC" in str(exc)):
+                    raise
+                # IDAS's own consistency pass can fail where z already solves the
+                # equations to their rounding (tight tolerances on a large network, its
+                # line search finds no smaller residual): start from z as it is
+                F = self.c.integrator(tau, rtol, atol, solver, ms,
+                                      getattr(self, "_method", None), calc_ic=False)
+                sol, self.c.last_integrator_stats = call_into_numpy(F, args, outputs)
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
             raise SimulationError(
