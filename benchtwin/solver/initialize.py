@@ -8,7 +8,7 @@ import numpy as np
 from ..components.variables import time
 from ..errors import InitializationError
 from .nonlinear import NonlinearSolver
-from .sparse_newton import SparseNewton
+from .sparse_newton import ACCEPT_RESIDUAL, SparseNewton
 
 
 @dataclass
@@ -83,14 +83,14 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     fast = _sparse_newton(csys)
     solved = fast.solve(z_guess, np.asarray(x0, dtype=float),
                         np.concatenate([p, u0, u0, [t0, 1.0]])) if fast else None
-    if solved is not None and solved[1] < 1e-9:
+    if solved is not None and solved[1] < ACCEPT_RESIDUAL:
         (z0, res), method = solved, "newton"
     else:  # the rootfinder with its line-search variants and least squares
         q = np.concatenate([x0, p, u0, [t0]])
         z0, res, method = algebraic_solver(csys).solve(z_guess, q)
     report.solved = dict(zip(s.z_paths, map(float, z0)))
     report.residual, report.method = res, method
-    if not res < tol * max(1.0, 1.0):
+    if not res < tol:
         worst = int(np.argmax(np.abs(np.array(csys.dae(x0, z0, p, u0, t0)[1]).ravel())))
         origin = s.alg_origins[worst].describe() if s.alg_origins else "?"
         raise InitializationError(

@@ -12,6 +12,11 @@ import numpy as np
 from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import splu
 
+from .buffers import call_into_numpy
+
+#: largest residual (in the equations' own units) at which a solution is taken
+ACCEPT_RESIDUAL = 1e-9
+
 
 class SparseNewton:
     """Solve ``alg(x, z, p, u, t) = 0`` for ``z`` with the functions ``daeF`` and ``jacF``
@@ -21,25 +26,16 @@ class SparseNewton:
     def __init__(self, daeF, jacF, nominal):
         self.daeF, self.jacF = daeF, jacF
         self.scale = np.maximum(np.abs(np.asarray(nominal, dtype=float)), 1e-12)
-        k = jacF.index_out("jac_alg_z")
-        sp = jacF.sparsity_out(k)
+        sp = jacF.sparsity_out(jacF.index_out("jac_alg_z"))
         self.shape = (sp.size1(), sp.size2())
         self.colind, self.row = np.array(sp.colind()), np.array(sp.row())
-        self._alg = daeF.index_out("alg")
-        self._jac = k
 
-    def _evaluate(self, f, args, k, size):
-        buf, run = f.buffer()
-        keep = [np.ascontiguousarray(a, dtype=float) for a in args]
-        for i, a in enumerate(keep):
-            buf.set_arg(i, memoryview(a))
-        out = np.zeros(size)
-        buf.set_res(k, memoryview(out))
-        run()
-        return out
+    def _call(self, f, output, x, z, p_span):
+        args = {"t": np.zeros(1), "x": x, "z": z, "p": p_span, "u": np.zeros(0)}
+        return call_into_numpy(f, args, [output])[0][output]
 
-    def solve(self, z0, x, p_span, max_iter=60, abstol=1e-12, steptol=1e-14, accept=1e-9,
-              max_stalls=5):
+    def solve(self, z0, x, p_span, max_iter=60, abstol=1e-12, steptol=1e-14,
+              accept=ACCEPT_RESIDUAL, max_stalls=5):
         """Return ``(z, max |alg|)``, or None where Newton cannot go on.
 
         Steps are backtracked on the largest residual. Where no step lowers it, Newton
@@ -49,9 +45,7 @@ class SparseNewton:
         which moves it off that point (the rootfinder's full-step variant did the same
         job).
         """
-        t, u = np.zeros(1), np.zeros(0)
-        g = lambda z: self._evaluate(self.daeF, (t, x, z, p_span, u), self._alg,  # noqa: E731
-                                     len(z0))
+        g = lambda z: self._call(self.daeF, "alg", x, z, p_span).ravel()  # noqa: E731
         z = np.asarray(z0, dtype=float).copy()
         r = g(z)
         norm = np.max(np.abs(r)) if r.size else 0.0
@@ -61,7 +55,7 @@ class SparseNewton:
                 return None
             if norm <= abstol:
                 break
-            data = self._evaluate(self.jacF, (t, x, z, p_span, u), self._jac, len(self.row))
+            data = self._call(self.jacF, "jac_alg_z", x, z, p_span).ravel(order="F")
             try:
                 lu = splu(csc_matrix((data, self.row, self.colind), shape=self.shape))
             except RuntimeError:  # singular at this point
