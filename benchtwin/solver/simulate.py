@@ -15,35 +15,10 @@ import casadi as ca
 import numpy as np
 
 from ..errors import BoundWarning, InputError, SimulationError
+from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import make_signals
 from .results import Result
-
-
-def call_into_numpy(f, args, outputs):
-    """Evaluate CasADi Function ``f`` on numpy ``args`` ({input name: array}); return
-    ``({output name: 2-D array}, stats)`` for the named ``outputs``, with the
-    evaluation's statistics (an integrator's steps, iterations, timings).
-
-    CasADi writes straight into the numpy arrays (a function buffer): converting
-    a returned DM element by element cost 5 ms for the 2,000 unknowns of a
-    999-component ladder on 61 output points, twenty times the copy.
-    """
-    buf, evaluate = f.buffer()
-    keep = []
-    for name, value in args.items():
-        # column-major, as CasADi stores a matrix (a 1-D array is a column)
-        a = np.asarray(value, dtype=float).ravel(order="F")
-        keep.append(a)
-        buf.set_arg(f.index_in(name), memoryview(a))
-    out = {}
-    for name in outputs:
-        k = f.index_out(name)
-        # column-major, as CasADi stores a dense matrix
-        out[name] = np.zeros(f.size_out(k), order="F")
-        buf.set_res(k, memoryview(out[name].reshape(-1, order="F")))
-    evaluate()
-    return out, buf.stats()
 
 
 #: how far (a fraction of its nominal value) a bounded variable may pass its bound before
@@ -63,6 +38,7 @@ class Simulator:
     def __init__(self, compiled):
         self.c = compiled
         self.s = compiled.info
+        self._method = None  # the integration method of the run under way
 
     def parameter_vector(self, params=None):
         """Default parameter values with ``params`` ({path: value}) applied, range-checked."""
@@ -203,12 +179,12 @@ class Simulator:
         total = call_into_numpy(excess, args, ["excess"])[0]["excess"].ravel()
         if not np.any(total > 0):
             return
-        Y = call_into_numpy(values, args, ["y"])[0]["y"]
+        traj = call_into_numpy(values, args, ["y", "excess"])[0]
+        Y, over = traj["y"], traj["excess"]
         broken = []
         for k in np.flatnonzero(total > 0):
             path, lo, hi, nominal, sign = bounds[k]
-            slack = BOUND_SLACK * abs(nominal)
-            i = int(np.argmax(~((Y[k] >= lo - slack) & (Y[k] <= hi + slack))))
+            i = int(np.argmax(over[k] > 0))  # the first point past the bound
             lo, hi = (lo, hi) if sign > 0 else (-hi + 0.0, -lo + 0.0)  # no "-0"
             broken.append(f"{path} = {sign * Y[k, i]:.3g} at t = {grid[i]:.6g} s "
                           f"(bounds [{lo:g}, {hi:g}])")
@@ -220,8 +196,8 @@ class Simulator:
             "check the circuit"), stacklevel=3)
 
     def _bounds_maps(self, n):
-        """(bounds that have an output, their summed excess over n points, their values
-        over n points), cached on the compiled system."""
+        """(bounds that have an output, their excess summed over n points, their values
+        and excess at each of n points), cached on the compiled system."""
         cache = self.c.__dict__.setdefault("_bounds_maps", {})
         if n not in cache:
             rows = {path: k for k, path in enumerate(self.c.output_paths)}
@@ -239,9 +215,9 @@ class Simulator:
                 over = ca.fmax(lo - y, 0) + ca.fmax(y - hi, 0)
                 over = ca.if_else(over == over, over, 1.0)  # a NaN is a violation too
                 names = ["x", "z", "p", "u", "t"]
-                excess = ca.Function("bound_excess", ins, [over], names, ["excess"]).map(
-                    "bound_excess_map", "serial", n, [], [0], {})
-                values = ca.Function("bounded", ins, [y], names, ["y"]).map(n)
+                f = ca.Function("bounded", ins, [y, over], names, ["y", "excess"])
+                excess = f.map("bound_excess_map", "serial", n, [], [1], {})  # summed
+                values = f.map(n)
             cache[n] = (bounds, excess, values)
         return cache[n]
 
@@ -263,7 +239,7 @@ class Simulator:
         t0, span = pts[0], pts[-1] - pts[0]
         tau = (pts - t0) / span
         ms = max_step / span if max_step else None
-        F = self.c.integrator(tau, rtol, atol, solver, ms, getattr(self, "_method", None))
+        F = self.c.integrator(tau, rtol, atol, solver, ms, self._method)
         args = {"x0": x, "p": np.concatenate([p, ua, ub, [t0, span]])}
         if self.c.nz:
             args["z0"] = z
@@ -278,7 +254,7 @@ class Simulator:
                 # equations to their rounding (tight tolerances on a large network, its
                 # line search finds no smaller residual): start from z as it is
                 F = self.c.integrator(tau, rtol, atol, solver, ms,
-                                      getattr(self, "_method", None), calc_ic=False)
+                                      self._method, calc_ic=False)
                 sol, self.c.last_integrator_stats = call_into_numpy(F, args, outputs)
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
