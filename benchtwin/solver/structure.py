@@ -576,18 +576,11 @@ def _derivatives_used(residuals, decls):
     ``der()`` was taken); one sparsity pattern tells which are used, instead
     of looking up every symbol of every residual.
     """
-    candidates = []
-    for v in decls.values():
-        d = v
-        while d.der_sym is not None:
-            d = lookup(d.der_sym)
-            candidates.append(d)
+    candidates = _derivative_candidates(decls.values())
     if not residuals or not candidates:
         return []
     sp = ca.jacobian_sparsity(ca.vertcat(*residuals), ca.vertcat(*[d.sym for d in candidates]))
-    out = [candidates[k] for k in sorted(set(sp.get_col()))]
-    out.sort(key=lambda d: (d.order, d.of.path or ""))
-    return out
+    return _sorted_derivatives([candidates[k] for k in sorted(set(sp.get_col()))])
 
 
 def _check_well_posed(equations, variables, der_decls, flat):
