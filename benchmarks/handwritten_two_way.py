@@ -59,7 +59,7 @@ Where it differs (mathematically the same system, arranged as written by hand)
   header, ``B_i`` back along it, ``RF_i`` along the return header towards the
   pump, ``RB_i`` back out along it. Every other mixed value (radiator inlets
   from both sides, the tank junction) is an explicit expression of them.
-* The start guess: the network by :meth:`scipy_rhs.LadderRHS.solve_network`,
+* The start guess: the loop equations solved by Newton (CasADi's rootfinder),
   every temperature at T0; IDAS's ``calc_ic`` makes it consistent.
 """
 
@@ -194,11 +194,24 @@ class LadderTwoWayDAE:
         self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": ca.vertcat(*alg)}
         self.nx, self.nz = x.numel(), z.numel()
         self.x0 = np.full(self.nx, T0)
-        # start guess: the network solved by Newton (as the one-way floor does), streams at T0
-        from scipy_rhs import LadderRHS
-        w = LadderRHS(n, LADDER_INPUTS).solve_network()
-        self.z0 = np.concatenate([w[:n], [w[2 * n]], np.full(4 * n, T0)])
+        # start guess: the network (its n + 1 loop equations depend on the flows and the
+        # pump speed only) solved by Newton, every stream at T0, the start temperature
+        network = ca.Function("network", [s, p], [ca.vertcat(*alg[:3])])
+        self._network = ca.rootfinder("network", "newton", network, {
+            "linear_solver": LINEAR_SOLVER, "abstol": 1e-9, "max_iter": 100})
+        m_guess = 2e-3 * rho  # kg/s, 2 L/s, falling along the header
+        self._s_guess = np.linspace(m_guess, m_guess / n, n + 1)
+        self.z0 = self.start(LADDER_INPUTS)
         self._cache = {}
+
+    def start(self, inputs):
+        """Algebraic start guess (``z``) for ``inputs``: header flows solved, streams at T0."""
+        flows = np.array(self._network(self._s_guess, self._p(inputs))).ravel()
+        return np.concatenate([flows, np.full(self.nz - flows.size, T0)])
+
+    @staticmethod
+    def _p(inputs):
+        return [inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]]
 
     def integrator(self, grid, rtol, atol):
         """IDAS over ``grid`` (s), cached by grid and tolerances."""
@@ -212,9 +225,9 @@ class LadderTwoWayDAE:
     def simulate(self, grid, inputs, rtol, atol):
         """States on ``grid`` (array nx by len(grid)-1); ``inputs`` as LADDER_INPUTS."""
         F = self.integrator(grid, rtol, atol)
-        sol = F(x0=self.x0, z0=self.z0,
-                p=[inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]])
-        return np.array(sol["xf"])
+        same = all(inputs[k] == LADDER_INPUTS[k] for k in LADDER_INPUTS)
+        z0 = self.z0 if same else self.start(inputs)
+        return np.array(F(x0=self.x0, z0=z0, p=self._p(inputs))["xf"])
 
     def final(self, xf):
         """Final values by benchtwin path, for comparison."""
