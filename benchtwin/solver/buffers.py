@@ -5,8 +5,9 @@ import numpy as np
 
 def call_into_numpy(f, args, outputs):
     """Evaluate CasADi Function ``f`` on numpy ``args`` ({input name: array}); return
-    ``({output name: array}, stats)`` for the named ``outputs``, with the evaluation's
-    statistics (an integrator's steps, iterations, timings).
+    ``({output name: array}, stats)`` for the named ``outputs``; ``stats()`` gives the
+    evaluation's statistics (an integrator's steps, iterations, timings) as a dict,
+    on demand: converting them costs 30 us a call, a sixtieth of a small simulation.
 
     An output with a dense pattern comes back with its CasADi shape; a sparse one as
     its nonzeros, in the order of its pattern (column-major, so ``ravel(order="F")``
@@ -29,4 +30,4 @@ def call_into_numpy(f, args, outputs):
         out[name] = values.reshape(f.size_out(k), order="F") \
             if f.sparsity_out(k).is_dense() else values
     evaluate()
-    return out, buf.stats()
+    return out, buf.stats

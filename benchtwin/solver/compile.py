@@ -260,6 +260,13 @@ class CompiledSystem:
         return cache[n]
 
     @property
+    def last_integrator_stats(self):
+        """Statistics of the last span integrated (IDAS/CVODES steps, iterations,
+        timings) as a dict, or None before any."""
+        stats = self.__dict__.get("integrator_stats")
+        return stats() if callable(stats) else stats
+
+    @property
     def solver(self):
         """'idas' for a DAE, 'cvodes' for an ODE."""
         return "idas" if self.nz else "cvodes"
@@ -281,7 +288,10 @@ class CompiledSystem:
                 f"method='adams' needs an ODE integrated by CVODES; this system has {self.nz} "
                 "algebraic unknowns (IDAS integrates it, with BDF only)",
                 hint="leave method at its default 'bdf' for this system")
-        key = (solver, tuple(np.round(grid, 12)), rtol, atol, max_step, method, calc_ic)
+        # the grid's bytes, not a tuple of its floats: a 9,000-point engine grid hashed
+        # as floats cost more than a small integration
+        key = (solver, np.round(np.asarray(grid, dtype=float), 12).tobytes(), rtol, atol,
+               max_step, method, calc_ic)
         f = self._integrators.get(key)
         if f is None:
             opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,

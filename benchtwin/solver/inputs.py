@@ -81,12 +81,8 @@ class Signal:
             self.table = Table(ts, vals, "linear")
             self.linear = True
         else:
-            try:
-                value = float(spec)
-            except (TypeError, ValueError):
-                raise InputError(f"input '{path}' must be a number, a Table or a callable, "
-                                 f"got {type(spec).__name__}") from None
-            self.table = Table([grid[0]], [value], "zoh")
+            raise InputError(f"input '{path}' must be a number, a Table or a callable, "
+                             f"got {type(spec).__name__}")
 
     def at(self, t):
         return self.table(t)
@@ -98,6 +94,41 @@ class Signal:
         return self.table.breakpoints()
 
 
+class ConstantSignal:
+    """An input held at one value: what most inputs of a study are. Its own class
+    because a one-row table costs 15 us to build and check, per input and run (a
+    47-component ladder simulates in 2 ms)."""
+
+    linear = False
+
+    def __init__(self, path, value):
+        self.path = path
+        if not np.isfinite(value):
+            raise InputError(f"input '{path}' is {value}, not a finite number")
+        self.value = value
+
+    def at(self, t):
+        return self.value if np.ndim(t) == 0 else np.full(np.shape(t), self.value)
+
+    def before(self, t):
+        return self.value
+
+    def breakpoints(self):
+        return ()
+
+
+def _signal(path, spec, grid):
+    if isinstance(spec, (int, float, np.number)) and not isinstance(spec, bool):
+        return ConstantSignal(path, float(spec))
+    if isinstance(spec, Table) or callable(spec):
+        return Signal(path, spec, grid)
+    try:
+        return ConstantSignal(path, float(spec))  # a 0-d array, a numpy scalar
+    except (TypeError, ValueError):
+        raise InputError(f"input '{path}' must be a number, a Table or a callable, "
+                         f"got {type(spec).__name__}") from None
+
+
 def make_signals(paths, specs, defaults, grid):
     """Signals for every input path; unknown names or missing inputs raise."""
     specs = dict(specs or {})
@@ -107,5 +138,5 @@ def make_signals(paths, specs, defaults, grid):
                          f"{', '.join(paths) or 'none'}", hint="use one of those names")
     out = []
     for path, default in zip(paths, defaults):
-        out.append(Signal(path, specs.get(path, default), grid))
+        out.append(_signal(path, specs.get(path, default), grid))
     return out

@@ -170,24 +170,36 @@ class Simulator:
     def _check_bounds(self, X, Z, P, U, grid):
         """Warn (:class:`BoundWarning`) where a bounded variable leaves its bounds by more
         than :data:`BOUND_SLACK` of its nominal value, naming the first few."""
-        bounds, excess, values = self._bounds_maps(len(grid))
-        if not bounds:
+        check = self._bounds_check(len(grid))
+        if check is None:
             return
+        bounds, linear, lo, hi, computed, excess, values = check
+        # most bounded variables are unknowns or constant multiples of one (a flow is
+        # rho times a volume flow): checked on the trajectories in numpy; the others by one
+        # CasADi map call, which costs 2-3 us a grid point (a 47-component ladder's
+        # simulation takes 2 ms)
+        a_x, a_z, offset = linear
+        Y = a_x @ X + a_z @ Z + offset
+        over = np.maximum(lo - Y, 0.0) + np.maximum(Y - hi, 0.0)
+        over[np.isnan(over)] = 1.0  # a NaN is a violation too
+        total = np.zeros(len(bounds))
+        total[:len(Y)] = over.sum(axis=1)
         args = dict(x=X, z=Z, p=P, u=U, t=grid)
-        # one number per bound (its excess summed over the grid, in C++): the common,
-        # clean case costs one small call; the trajectories only when something broke
-        total = call_into_numpy(excess, args, ["excess"])[0]["excess"].ravel()
+        if computed:
+            # one number per bound (its excess summed over the grid, in C++)
+            total[len(Y):] = call_into_numpy(excess, args, ["excess"])[0]["excess"].ravel()
         if not np.any(total > 0):
             return
-        traj = call_into_numpy(values, args, ["y", "excess"])[0]
-        Y, over = traj["y"], traj["excess"]
+        if computed:
+            traj = call_into_numpy(values, args, ["y", "excess"])[0]
+            Y, over = np.concatenate([Y, traj["y"]]), np.concatenate([over, traj["excess"]])
         broken = []
         for k in np.flatnonzero(total > 0):
-            path, lo, hi, nominal, sign = bounds[k]
+            path, b_lo, b_hi, nominal, sign = bounds[k]
             i = int(np.argmax(over[k] > 0))  # the first point past the bound
-            lo, hi = (lo, hi) if sign > 0 else (-hi + 0.0, -lo + 0.0)  # no "-0"
+            b_lo, b_hi = (b_lo, b_hi) if sign > 0 else (-b_hi + 0.0, -b_lo + 0.0)  # no "-0"
             broken.append(f"{path} = {sign * Y[k, i]:.3g} at t = {grid[i]:.6g} s "
-                          f"(bounds [{lo:g}, {hi:g}])")
+                          f"(bounds [{b_lo:g}, {b_hi:g}])")
         more = f" and {len(broken) - 5} more" if len(broken) > 5 else ""
         warnings.warn(BoundWarning(
             "the result leaves declared bounds: " + "; ".join(broken[:5]) + more +
@@ -195,31 +207,48 @@ class Simulator:
             "reversed, so its one-way equations do not hold; allow reversal there, or "
             "check the circuit"), stacklevel=3)
 
-    def _bounds_maps(self, n):
-        """(bounds that have an output, their excess summed over n points, their values
-        and excess at each of n points), cached on the compiled system."""
+    def _bounds_check(self, n):
+        """What :meth:`_check_bounds` evaluates on ``n`` grid points, cached on the
+        compiled system; None without bounds. Returns ``(bounds, (a_x, a_z, offset), lo,
+        hi, computed, excess, values)``: the first bounds hold for ``a_x x + a_z z +
+        offset`` (sparse matrices and a column; lower and upper limits with slack ``lo``,
+        ``hi``, columns); the ``computed`` rest for output expressions, whose excess summed over the points
+        (``excess``) and values and excess at each point (``values``) are mapped Functions."""
         cache = self.c.__dict__.setdefault("_bounds_maps", {})
         if n not in cache:
-            rows = {path: k for k, path in enumerate(self.c.output_paths)}
-            bounds = [b for b in getattr(self.s, "bounds", []) if b[0] in rows]
-            excess = values = None
-            if bounds:
-                t = ca.SX.sym("t")
-                c = self.c
-                ins = [c.x, c.z, c.p, c.u, t]
-                y_all = c.out(c.x, c.z, c.p, c.u, t)
-                bounds, exprs = _distinct_bounds(bounds, [y_all[rows[b[0]]] for b in bounds])
-                y = ca.vertcat(*exprs)
-                lo = ca.DM([b[1] - BOUND_SLACK * abs(b[3]) for b in bounds])
-                hi = ca.DM([b[2] + BOUND_SLACK * abs(b[3]) for b in bounds])
-                over = ca.fmax(lo - y, 0) + ca.fmax(y - hi, 0)
-                over = ca.if_else(over == over, over, 1.0)  # a NaN is a violation too
-                names = ["x", "z", "p", "u", "t"]
-                f = ca.Function("bounded", ins, [y, over], names, ["y", "excess"])
-                excess = f.map("bound_excess_map", "serial", n, [], [1], {})  # summed
-                values = f.map(n)
-            cache[n] = (bounds, excess, values)
+            cache[n] = self._make_bounds_check(n)
         return cache[n]
+
+    def _make_bounds_check(self, n):
+        rows_of = {path: k for k, path in enumerate(self.c.output_paths)}
+        bounds = [b for b in getattr(self.s, "bounds", []) if b[0] in rows_of]
+        if not bounds:
+            return None
+        c = self.c
+        t = ca.SX.sym("t")
+        ins = [c.x, c.z, c.p, c.u, t]
+        y_all = c.out(c.x, c.z, c.p, c.u, t)
+        bounds, exprs = _distinct_bounds(bounds, [y_all[rows_of[b[0]]] for b in bounds])
+        linear, a_x, a_z, offset = _constant_linear(exprs, c.x, c.z, ins)
+        direct = [b for b, k in zip(bounds, linear) if k]
+        computed = [(b, e) for b, e, k in zip(bounds, exprs, linear) if not k]
+        bounds = direct + [b for b, _ in computed]
+
+        def limits(bs):
+            return ([b[1] - BOUND_SLACK * abs(b[3]) for b in bs],
+                    [b[2] + BOUND_SLACK * abs(b[3]) for b in bs])
+        lo, hi = (np.array(v, dtype=float)[:, None] for v in limits(direct))
+        excess = values = None
+        if computed:
+            y = ca.vertcat(*[e for _, e in computed])
+            y_lo, y_hi = (ca.DM(v) for v in limits([b for b, _ in computed]))
+            over = ca.fmax(y_lo - y, 0) + ca.fmax(y - y_hi, 0)
+            over = ca.if_else(over == over, over, 1.0)  # a NaN is a violation too
+            f = ca.Function("bounded", ins, [y, over], ["x", "z", "p", "u", "t"],
+                            ["y", "excess"])
+            excess = f.map("bound_excess_map", "serial", n, [], [1], {})  # summed
+            values = f.map(n)
+        return bounds, (a_x, a_z, offset), lo, hi, bool(computed), excess, values
 
     @staticmethod
     def _grid(t0, t_end, dt, t):
@@ -246,7 +275,7 @@ class Simulator:
         outputs = ("xf", "zf") if self.c.nz else ("xf",)
         try:
             try:
-                sol, self.c.last_integrator_stats = call_into_numpy(F, args, outputs)
+                sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
             except RuntimeError as exc:
                 if not (z_solved and "IDACalcIC" in str(exc)):
                     raise
@@ -255,7 +284,7 @@ class Simulator:
                 # line search finds no smaller residual): start from z as it is
                 F = self.c.integrator(tau, rtol, atol, solver, ms,
                                       self._method, calc_ic=False)
-                sol, self.c.last_integrator_stats = call_into_numpy(F, args, outputs)
+                sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
             raise SimulationError(
@@ -363,6 +392,30 @@ class Simulator:
         Uin = U if U.size else np.zeros((0, n))
         Y = F(X, Z, P, Uin, grid.reshape(1, -1)).full()
         return np.vstack([Y.reshape(-1, n), Uin, P])
+
+
+def _constant_linear(exprs, x, z, ins):
+    """Which ``exprs`` are ``a . [x; z] + b`` with constant ``a`` and ``b``, and those
+    rows as ``(mask, A_x, A_z, offset column)`` (scipy sparse, numpy): one CasADi
+    Jacobian and two sparsity tests for all of them, not one call per expression."""
+    import scipy.sparse as sp
+
+    y, xz = ca.vertcat(*exprs), ca.vertcat(x, z)
+    everything = ca.vertcat(*[ca.vec(v) for v in ins])
+    zeros = ca.DM.zeros(everything.shape)
+    jac = ca.jacobian(y, xz)
+    base = ca.substitute(y, xz, ca.DM.zeros(xz.shape))
+    # a row whose coefficients or remainder depend on anything is not constant-linear
+    varying = np.zeros(len(exprs), dtype=bool)
+    varying[ca.jacobian_sparsity(base, everything).get_triplet()[0]] = True
+    if jac.nnz():
+        rows = np.array(jac.sparsity().get_triplet()[0], dtype=int)
+        coefficients = ca.vertcat(*jac.nonzeros())
+        varying[rows[ca.jacobian_sparsity(coefficients, everything).get_triplet()[0]]] = True
+    keep = np.flatnonzero(~varying)
+    a = sp.csr_matrix(ca.evalf(ca.substitute(jac, everything, zeros)).sparse())[keep]
+    offset = np.array(ca.evalf(ca.substitute(base, everything, zeros))).ravel()[keep]
+    return ~varying, a[:, :x.numel()], a[:, x.numel():], offset[:, None]
 
 
 def _distinct_bounds(bounds, exprs):

@@ -490,7 +490,15 @@ def _scalar_solutions(blocks, rows, res, unknowns, param_h):
             if varying else set()
         not_const = set(ca.jacobian_sparsity(a, ca.vertcat(*syms)).get_triplet()[0]) \
             if syms else set()
-        sol = ca.vertsplit(-ca.substitute(fs, vs, ca.SX.zeros(vs.numel())) / a)
+        rest = ca.substitute(fs, vs, ca.SX.zeros(vs.numel()))
+        sol = ca.vertsplit(-rest / a)
+        constant = [k for k in range(len(members)) if k not in not_const]
+        if constant:
+            # a constant pivot folds into one factor, -1/a: one operation instead of two
+            # (v = m / rho gives m = 1050 v, not -(v / -1/1050)); a parameter pivot keeps
+            # the division, which CasADi simplifies better (m / p, not -(m * (-1/p)))
+            for k, e in zip(constant, ca.vertsplit(rest[constant] * (-1 / a[constant]))):
+                sol[k] = e
         pivot_nonzero = set(ca.sparsify(a).sparsity().row())  # constant zeros dropped
         for k, (i, j) in enumerate(members):
             if k in nonlinear or k in not_param or k not in pivot_nonzero:
