@@ -106,3 +106,19 @@ def test_one_way_inflow_weight_is_the_inflow_and_stays_positive():
     assert float(one_way_inflow_weight(0.0, eps)) == pytest.approx(eps)
     # a flow that rounding left slightly the wrong way still weighs eps, never less
     assert float(one_way_inflow_weight(1e-12, eps)) == pytest.approx(eps)
+
+
+def test_bound_check_splits_constant_linear_expressions_from_the_rest():
+    # what the bound check evaluates in numpy (a . [x; z] + b, constant a and b) and what
+    # it leaves to CasADi: coefficients or remainders that depend on anything
+    import casadi as ca
+
+    from benchtwin.solver.simulate import _constant_linear
+    x, z, p, u, t = (ca.SX.sym(n, k) for n, k in (("x", 2), ("z", 2), ("p", 1), ("u", 1),
+                                                   ("t", 1)))
+    exprs = [2 * x[0] + 1, x[0] * x[1], p * z[0], -z[1], z[0] + u, z[1] / 4 - 3 * x[1]]
+    mask, a_x, a_z, offset = _constant_linear(exprs, x, z, [x, z, p, u, t])
+    assert mask.tolist() == [True, False, False, True, False, True]
+    xs, zs = np.array([[1.5], [-2.0]]), np.array([[0.25], [8.0]])
+    got = (a_x @ xs + a_z @ zs + offset).ravel()
+    assert got == pytest.approx([2 * 1.5 + 1, -8.0, 8.0 / 4 + 6.0], rel=1e-15)
