@@ -1,7 +1,11 @@
 """Where the ladder's simulate time goes: IDAS counters and DAE sizes, benchtwin beside the
-hand-written model, at one size.
+hand-written models, at one size.
 
     python benchmarks/ladder_stats.py [components] [--one-way]     (default 999, two-way parts)
+
+Rows: benchtwin; the hand-written one-way model (:mod:`handwritten`); with two-way parts
+(no ``--one-way``) also the hand-written two-way model (:mod:`handwritten_two_way`), the
+same equations as benchtwin's.
 """
 
 import os
@@ -12,6 +16,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import handwritten  # noqa: E402
+import handwritten_two_way  # noqa: E402
 import ladder  # noqa: E402
 
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # noqa: E402
@@ -33,21 +38,25 @@ def sizes(f, n_x, n_z):
 def main(components=999, one_way=False):
     n = ladder.branches_for(components)
     grid = np.linspace(0.0, 600.0, 61)
-    hw = handwritten.LadderDAE(n)
-    hw.simulate(grid, ladder.LADDER_INPUTS, 1e-6, 1e-6)
-    hw_stats = hw.integrator(grid, 1e-6, 1e-6).stats()
-    hw_f = ca.Function("hw", [ca.SX.sym("t"), hw.dae["x"], hw.dae["z"], hw.dae["p"]],
-                       [hw.dae["ode"], hw.dae["alg"]])
+    rows = []
+    floors = [("hand-written", handwritten.LadderDAE)]
+    if not one_way:
+        floors.append(("hand-written 2-way", handwritten_two_way.LadderTwoWayDAE))
+    for name, model in floors:
+        hw = model(n)
+        hw.simulate(grid, ladder.LADDER_INPUTS, 1e-6, 1e-6)
+        hw_f = ca.Function("hw", [ca.SX.sym("t"), hw.dae["x"], hw.dae["z"], hw.dae["p"]],
+                           [hw.dae["ode"], hw.dae["alg"]])
+        rows.append((name, hw_f, hw.nx, hw.nz, hw.integrator(grid, 1e-6, 1e-6).stats()))
     c = CompiledSystem(structure(flatten(ladder.cooling_ladder(n, allow_flow_reversal=not one_way))))
     Simulator(c).simulate(600.0, t=grid, inputs=ladder.LADDER_INPUTS, rtol=1e-6, atol=1e-6)
     bt_stats = c.last_integrator_stats  # of the last span integrated
     print(f"ladder, {ladder.ladder_components(n)} components, 600 s, rtol = atol = 1e-6")
-    print(f"{'':>14} {'x':>6} {'z':>6} {'res ops':>8} {'jac ops':>8} {'jac nnz':>8} "
+    print(f"{'':>18} {'x':>6} {'z':>6} {'res ops':>8} {'jac ops':>8} {'jac nnz':>8} "
           f"{'max row':>7} " + " ".join(f"{k:>10}" for k in KEYS) + f" {'iter/step':>9}")
-    for name, f, nx, nz, st in (("benchtwin", c.span_dae, c.nx, c.nz, bt_stats),
-                                ("hand-written", hw_f, hw.nx, hw.nz, hw_stats)):
+    for name, f, nx, nz, st in [("benchtwin", c.span_dae, c.nx, c.nz, bt_stats)] + rows:
         r, j, nnz, row = sizes(f, nx, nz)
-        print(f"{name:>14} {nx:>6} {nz:>6} {r:>8} {j:>8} {nnz:>8} {row:>7} "
+        print(f"{name:>18} {nx:>6} {nz:>6} {r:>8} {j:>8} {nnz:>8} {row:>7} "
               + " ".join(f"{st.get(k):>10}" for k in KEYS)
               + f" {st['nniters'] / st['nsteps']:>9.2f}")
 

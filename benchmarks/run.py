@@ -8,7 +8,8 @@ the balance checks done on assignment), flattening, the structural passes,
 CasADi function and integrator creation, the first simulation, and a
 repeated simulation with new parameters (no rebuild); then the same system
 written by hand in CasADi (:mod:`handwritten`, same equations, tolerances
-and output grid) and with scipy ``solve_ivp`` BDF and a Python right-hand
+and output grid; for the two-way ladder also :mod:`handwritten_two_way`, the
+two-way parts' equations by hand, compared on every state) and with scipy ``solve_ivp`` BDF and a Python right-hand
 side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
 runs, all measured in this one run, so the ratios compare like with like on
 a noisy machine. The final-state difference to the hand-written model is
@@ -33,6 +34,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import handwritten  # noqa: E402
+import handwritten_two_way  # noqa: E402
 import ladder  # noqa: E402
 import scipy_rhs  # noqa: E402
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # noqa: E402
@@ -96,6 +98,20 @@ def ladder_case(components, repeats, with_scipy, one_way=False):
     except RuntimeError as exc:  # the comparison fails, not benchtwin: say so, go on
         t["handwritten_error"] = str(exc).strip().splitlines()[-1][:200]
         print(f"ladder {components}: hand-written model failed: {t['handwritten_error']}")
+    if not one_way:
+        # the two-way floor: benchtwin's two-way equations by hand, compared on every state
+        try:
+            hw2_build, hw2 = clock(lambda: handwritten_two_way.LadderTwoWayDAE(n))
+            hw2_build += clock(lambda: hw2.integrator(grid, RTOL, ATOL))[0]
+            t["handwritten_two_way_build"] = hw2_build
+            t["handwritten_two_way_simulate"] = median_time(
+                lambda: hw2.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL), repeats)
+            ref2 = hw2.final(hw2.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
+            t["diff_handwritten_two_way_K"] = max(abs(res.final(k) - v) for k, v in ref2.items())
+        except RuntimeError as exc:
+            t["handwritten_two_way_error"] = str(exc).strip().splitlines()[-1][:200]
+            print(f"ladder {components}: hand-written two-way model failed: "
+                  f"{t['handwritten_two_way_error']}")
     if with_scipy:
         try:
             k = 1 if components > 300 else max(1, repeats // 2)
@@ -213,10 +229,14 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
     print("\nratio rows (benchtwin / hand-written CasADi simulate; scipy / benchtwin):")
     for r in list(lrows) + list(orows):
         sc = r.get("scipy_simulate")
+        two_way = "" if r.get("one_way") else (
+            f", bt/hw2 {fmt(ratio(r['simulate'], r.get('handwritten_two_way_simulate')), '.2f')}"
+            f" (two-way floor, every state within "
+            f"{fmt(r.get('diff_handwritten_two_way_K'), '.1e')} K)")
         print(f"  ladder {r['components']:>6} components{', one-way' if r.get('one_way') else ''}:"
               f" bt/hw {fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}, "
               f"scipy/bt {fmt(ratio(sc, r['simulate']), '.1f')}, "
-              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K")
+              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K" + two_way)
     for r in erows:
         print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
               f"{r['simulate'] / r['handwritten_simulate']:.2f} (BDF), "
@@ -230,13 +250,18 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
 
 
 def _ladder_table(title, lrows, slope):
+    """One ladder table; two-way rows add the two-way floor's columns (hw2)."""
     print(f"\n{title} (median simulate of repeats; seconds)")
+    two_way = any(not r.get("one_way") for r in lrows)
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
-            "dT hw [K]", "starved")
+            "dT hw [K]", "starved") + (("hw2 sim", "bt/hw2", "dT hw2") if two_way else ())
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
+        hw2 = (fmt(r.get("handwritten_two_way_simulate")),
+               fmt(ratio(r["simulate"], r.get("handwritten_two_way_simulate")), ".2f"),
+               fmt(r.get("diff_handwritten_two_way_K"), ".1e")) if two_way else ()
         print(" ".join(f"{c:>9}" for c in (
             r["components"], r["states"], r["algebraics"], fmt(r["construct"]),
             fmt(r["flatten"]), fmt(r["structure"]), fmt(r["functions"]), fmt(r["integrator"]),
@@ -244,7 +269,7 @@ def _ladder_table(title, lrows, slope):
             fmt(r["resimulate_new_params"]), fmt(r.get("handwritten_simulate")), fmt(sc),
             fmt(ratio(r["simulate"], r.get("handwritten_simulate")), ".2f"),
             fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
-            fmt(r.get("diff_handwritten_starved_K"), ".1e"))))
+            fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
 
 
@@ -290,6 +315,7 @@ def plot(lrows, path, orows=()):
     a1.set_title("build")
     a1.legend(fontsize=7)
     for key, label in (("simulate", "benchtwin"), ("handwritten_simulate", "hand-written CasADi"),
+                       ("handwritten_two_way_simulate", "hand-written CasADi, two-way"),
                        ("scipy_simulate", "scipy BDF, Python RHS")):
         pts = [(r["components"], r[key]) for r in lrows if r.get(key)]
         a2.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
@@ -339,7 +365,9 @@ def main(argv=None):
             rows.append(r)
             print(f"ladder {r['components']}{' one-way' if one_way else ''}: build "
                   f"{r['build']:.3f} s, simulate {r['simulate']:.3f} s (hand-written "
-                  f"{fmt(r.get('handwritten_simulate'), '.3f')} s)"
+                  f"{fmt(r.get('handwritten_simulate'), '.3f')} s"
+                  + ("" if one_way else ", two-way hand-written "
+                     f"{fmt(r.get('handwritten_two_way_simulate'), '.3f')} s") + ")"
                   + (f", peak RSS {r['peak_rss_MB']:.0f} MB" if "peak_rss_MB" in r else ""),
                   flush=True)
     erows = [engine_case(k, repeats, compile_c=(k == 4 and not args.quick)) for k in cylinders]
@@ -356,12 +384,15 @@ def main(argv=None):
             cases.append({"system": system, "n": r["components"], "build_s": r["build"],
                           "simulate_s": r["simulate"],
                           "handwritten_simulate_s": r.get("handwritten_simulate"),
-                          "scipy_simulate_s": r.get("scipy_simulate"), "details": r})
+                          "scipy_simulate_s": r.get("scipy_simulate"),
+                          "handwritten_two_way_simulate_s": r.get("handwritten_two_way_simulate"),
+                          "details": r})
         for r in erows:
             cases.append({"system": "engine", "n": r["cylinders"], "build_s": r["build"],
                           "simulate_s": r["simulate"],
                           "handwritten_simulate_s": r["handwritten_simulate"],
-                          "scipy_simulate_s": r["scipy_simulate"], "details": r})
+                          "scipy_simulate_s": r["scipy_simulate"],
+                          "handwritten_two_way_simulate_s": None, "details": r})
         with open(args.json, "w") as fh:
             json.dump({"cases": cases, "build_exponent": slope,
                        "build_exponent_one_way": oslope}, fh, indent=1)
