@@ -11,6 +11,15 @@ the sparse linear solver of benchtwin's integrators
 output grid. Parameters ``p = [heat (W), pump speed (rpm), air mass flow
 (kg/s)]``; states laid out as in :func:`ladder.final_states`.
 
+    python benchmarks/handwritten_two_way.py [47,99,299]    # agreement with benchtwin
+
+prints the final-state agreement with ``ladder.cooling_ladder(n)`` on every state
+(the same right-hand side to 1e-13 K/s at a given state, checked in
+``tests/test_handwritten_two_way.py``; what remains is integration error). A
+radiator carrying less than about 0.01 kg/s has an effectiveness of 1 to
+rounding (NTU above 50): it cools its inflow to the air temperature and stays
+there from the start, in both models, bit for bit.
+
 Formulas mirrored (``benchtwin/...`` paths, line numbers at commit 19f117e)
 --------------------------------------------------------------------------
 * smooth ``max(m, 0)``: ``library/thermofluid/interfaces.py:32-41``
@@ -66,7 +75,7 @@ Where it differs (mathematically the same system, arranged as written by hand)
 import casadi as ca
 import numpy as np
 
-from ladder import LADDER, LADDER_INPUTS, T0, final_states
+from ladder import LADDER, LADDER_INPUTS, T0, branches_for, cooling_ladder, final_states
 
 from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
 
@@ -234,3 +243,34 @@ class LadderTwoWayDAE:
     def final(self, xf):
         """Final values by benchtwin path, for comparison."""
         return final_states(xf[:, -1], self.n)
+
+
+def agreement(components=(47, 99, 299), rtols=(1e-8, 1e-6), t_end=600.0, n_out=61):
+    """Print the largest final-state difference to benchtwin's two-way ladder over every
+    state (and over the radiators starved below 100 x M_FLOW_SMALL), with each model's
+    own error against this model at rtol 1e-11: what integration error explains."""
+    import benchtwin as bt
+    grid = np.linspace(0.0, t_end, n_out)
+    print(f"two-way ladder, {t_end:.0f} s: final states, benchtwin against the hand-written "
+          "model (K)")
+    for comp in components:
+        n = branches_for(comp)
+        hw, system = LadderTwoWayDAE(n), None
+        fine = hw.final(hw.simulate(grid, LADDER_INPUTS, 1e-11, 1e-11))
+        for rtol in rtols:
+            ref = hw.final(hw.simulate(grid, LADDER_INPUTS, rtol, rtol))
+            system = system or cooling_ladder(n)
+            res = bt.simulate(system, t_end, t=grid, inputs=LADDER_INPUTS, rtol=rtol, atol=rtol)
+            diff = {k: abs(res.final(k) - v) for k, v in ref.items()}
+            worst = max(diff, key=diff.get)
+            starved = [f"rad{i}.T" for i in range(n) if res.final(f"rad{i}.m_flow") < 100 * EPS_M]
+            print(f"  {4 * n + 7:>5} components, rtol {rtol:.0e}: every state {diff[worst]:.1e} "
+                  f"({worst}), {len(starved)} starved radiators "
+                  f"{max((diff[k] for k in starved), default=0.0):.1e}; errors against rtol 1e-11:"
+                  f" hand-written {max(abs(ref[k] - fine[k]) for k in ref):.1e}, benchtwin "
+                  f"{max(abs(res.final(k) - fine[k]) for k in ref):.1e}", flush=True)
+
+
+if __name__ == "__main__":
+    import sys
+    agreement([int(c) for c in sys.argv[1].split(",")] if len(sys.argv) > 1 else (47, 99, 299))
