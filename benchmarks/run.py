@@ -9,8 +9,8 @@ CasADi function and integrator creation, the first simulation, and a
 repeated simulation with new parameters (no rebuild); then the same system
 written by hand in CasADi (:mod:`handwritten`, same equations, tolerances
 and output grid; for the two-way ladder also :mod:`handwritten_two_way`, the
-two-way parts' equations by hand, compared on every state) and with scipy ``solve_ivp`` BDF and a Python right-hand
-side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
+two-way parts' equations by hand, compared on every state) and with scipy
+``solve_ivp`` BDF and a Python right-hand side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
 runs, all measured in this one run, so the ratios compare like with like on
 a noisy machine. The final-state difference to the hand-written model is
 printed beside each ratio. ``--quick`` runs the small sizes only (under a
