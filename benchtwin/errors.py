@@ -86,6 +86,12 @@ class BoundWarning(UserWarning):
     does not hold there, so its equations do not describe what was simulated."""
 
 
+class RebuildWarning(UserWarning):
+    """A simulation failed with the fast structure and was rerun with the robust one
+    (potentials kept as algebraic unknowns, ``structure(..., keep_potentials=True)``):
+    the result is valid; the warning says why the run took longer."""
+
+
 class InputError(BenchtwinError, ValueError):
     """Inputs or parameters given to a simulation are wrong."""
 

@@ -14,7 +14,7 @@ import warnings
 import casadi as ca
 import numpy as np
 
-from ..errors import BoundWarning, InputError, SimulationError
+from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import make_signals
@@ -81,7 +81,57 @@ class Simulator:
         Returns
         -------
         Result
+
+        Where the integrator's corrector stops converging (at tight tolerances on large
+        networks), the system is rebuilt once with its potentials kept as algebraic
+        unknowns (``structure(..., keep_potentials=True)``) and the run repeated with a
+        :class:`RebuildWarning`; runs at that tolerance or tighter then use it directly.
         """
+        args = (t_end, t0, dt, t, inputs, params, x0, rtol, atol, solver, max_step, method)
+        robust = self.__dict__.get("_robust")
+        if robust is not None and rtol <= robust[0]:
+            return robust[1].simulate(*args)
+        try:
+            return self._simulate(*args)
+        except SimulationError as exc:
+            fallback = self._robust_simulator(exc)
+            if fallback is None:
+                raise
+            reason = next(m for m in self._CONVERGENCE_FAILURES if m in str(exc))
+            warnings.warn(RebuildWarning(
+                f"the integrator's corrector stopped converging ({reason}, rtol = {rtol:g}); "
+                f"rebuilt with the potentials kept as algebraic unknowns ({fallback.c.nz} "
+                f"instead of {self.c.nz}) and ran again: the result is valid, runs at this "
+                f"tolerance or tighter use that build from now on"), stacklevel=2)
+            result = fallback.simulate(*args)
+            self._robust = (rtol, fallback)
+            return result
+
+    #: integrator messages of a corrector that stopped converging: what a potential
+    #: swamped by rounding causes (other failures are not retried)
+    _CONVERGENCE_FAILURES = ("IDA_CONV_FAIL", "CV_CONV_FAILURE", "IDA_ERR_FAIL", "CV_ERR_FAILURE")
+
+    def _robust_simulator(self, exc):
+        """A simulator of the same flat model built with ``keep_potentials``, if ``exc``
+        is a convergence failure that it may cure; else None."""
+        sdae = getattr(self.c, "sdae", None)
+        if sdae is None or sdae.flat is None or sdae.stats.get("keep_potentials") or \
+                not any(m in str(exc) for m in self._CONVERGENCE_FAILURES) or \
+                not self.c.span_dae.is_a("SXFunction"):  # compiled C code: left as it is
+            return None
+        robust = self.c.__dict__.get("_robust_compiled")
+        if robust is None:
+            from .compile import CompiledSystem
+            from .structure import structure
+            robust = CompiledSystem(structure(sdae.flat, sdae.stats.get("merged_common"),
+                                              keep_potentials=True))
+            self.c._robust_compiled = robust
+        if robust.nz == self.c.nz:
+            return None  # nothing was substituted into a potential: the same system
+        return Simulator(robust)
+
+    def _simulate(self, t_end, t0, dt, t, inputs, params, x0, rtol, atol, solver, max_step,
+                  method):
         wall = _clock.perf_counter()
         self._method = method  # the event locator integrates with the same method
         grid = self._grid(t0, t_end, dt, t)
@@ -205,7 +255,7 @@ class Simulator:
             "the result leaves declared bounds: " + "; ".join(broken[:5]) + more +
             ". A flow bound comes from allow_flow_reversal=False: that part's flow "
             "reversed, so its one-way equations do not hold; allow reversal there, or "
-            "check the circuit"), stacklevel=3)
+            "check the circuit"), stacklevel=4)
 
     def _bounds_check(self, n):
         """What :meth:`_check_bounds` evaluates on ``n`` grid points, cached on the

@@ -100,8 +100,15 @@ def describe_symbol(sym, decl=None):
 
 
 @gc_paused
-def structure(flat, merge_common=None):
+def structure(flat, merge_common=None, keep_potentials=False):
     """Run the structural passes on ``flat``; return a :class:`StructuredDAE`.
+
+    ``keep_potentials`` keeps every port potential (a pressure, a temperature) that
+    another potential's solution would be substituted into as an algebraic unknown
+    (:data:`POTENTIAL_FILL`): slower (10-30 % on the cooling ladder at rtol 1e-6), but a
+    potential is then never a long sum of differences, whose rounding can swamp the
+    pressure drop that drives a nearly starved branch. The simulator rebuilds with it
+    where an integration fails (see :meth:`Simulator.simulate`).
 
     ``merge_common`` merges common subexpressions of the final DAE: every
     residual evaluation gets cheaper (30 % on the four-cylinder engine, whose
@@ -197,7 +204,11 @@ def structure(flat, merge_common=None):
         if not dummies else [_is_stream(u) for u in unknowns]
     state_rows = incidence(res, [s.sym for s in states]) if dummies else \
         pattern.rows([s.sym for s in states])
-    fill = _FillTracker(rows, state_rows, streams)
+    potentials = None
+    if keep_potentials:
+        potentials = [False] * len(states) + [_is_potential(v.sym) for v in algebraic] \
+            if not dummies else [_is_potential(u) for u in unknowns]
+    fill = _FillTracker(rows, state_rows, streams, potentials)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
     pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
@@ -234,6 +245,7 @@ def structure(flat, merge_common=None):
     if solved_syms:
         solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
     stats["merged_common"] = bool(targets) and bool(merge_common)
+    stats["keep_potentials"] = bool(keep_potentials)
     if targets and merge_common:
         # substitution copies every subexpression it passes through, so terms shared
         # between equations (a pipe's friction law in its flow and its heat balance)
@@ -345,6 +357,12 @@ MAX_FILL = 4
 MAX_STREAM_FILL = 4
 #: most states such an expression may depend on
 MAX_STATE_FILL = 256
+#: with ``keep_potentials``: most unknowns a potential's expression may depend on. With
+#: 2 or more, a ladder's node pressures become sums of pressure drops along the header,
+#: and at rtol 1e-10 their rounding (1e-16 of 1.5 bar) outweighs the tolerance on the
+#: flows of the starved branches that those pressures drive: IDAS's corrector stops
+#: converging (two-way ladders of 199 to 999 components); with 1 they run
+POTENTIAL_FILL = 1
 
 
 class _FillTracker:
@@ -357,9 +375,10 @@ class _FillTracker:
     capped, so the bookkeeping is linear in the number of incidences.
     """
 
-    def __init__(self, rows, state_rows, stream):
+    def __init__(self, rows, state_rows, stream, potential=None):
         self.rows, self.state_rows = rows, state_rows
         self.stream = stream  # per unknown: is it a stream value (MAX_STREAM_FILL applies)
+        self.potential = potential  # per unknown: a potential kept (POTENTIAL_FILL), or None
         self.deps = {}  # solved unknown -> set of kept unknowns j and states (-1 - k)
 
     def may_solve(self, b):
@@ -378,6 +397,8 @@ class _FillTracker:
             # chains of algebraic unknowns are what fills the Jacobian in; a sum over
             # many states (the torques of 16 cylinders on one crankshaft) is one dense row
             cap = MAX_STREAM_FILL if any(self.stream[j] for j in own) else MAX_FILL
+            if self.potential is not None and any(self.potential[j] for j in own):
+                cap = min(cap, POTENTIAL_FILL)
             if len(out) - n_states > cap or n_states > MAX_STATE_FILL:
                 return False
         self._pending = out
@@ -528,6 +549,11 @@ def _only_parameters(expr, param_hashes):
     if expr.is_constant():
         return True
     return all(s.element_hash() in param_hashes for s in ca.symvar(expr))
+
+
+def _is_potential(sym):
+    d = lookup(sym)
+    return getattr(d, "port", None) is not None and not d.is_flow and not d.is_stream
 
 
 def _is_stream(sym):
