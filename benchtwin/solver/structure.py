@@ -208,7 +208,8 @@ def structure(flat, merge_common=None, keep_potentials=False):
     if keep_potentials:
         potentials = [False] * len(states) + [_is_potential(v.sym) for v in algebraic] \
             if not dummies else [_is_potential(u) for u in unknowns]
-    fill = _FillTracker(rows, state_rows, streams, potentials)
+    derivative_rows = {i for i, j in matching.items() if j < len(states)}
+    fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
     pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
@@ -357,6 +358,13 @@ MAX_FILL = 4
 MAX_STREAM_FILL = 4
 #: most states such an expression may depend on
 MAX_STATE_FILL = 256
+#: most unknowns a state's derivative, or an unknown only a state's derivative uses, may
+#: depend on (substituting it fills nothing in; bounded so the bookkeeping stays linear).
+#: Two-way ladder: the radiators' der(T) and heat flows leave the algebraic unknowns
+#: (1,670 -> about 1,000 at 999 components). Not for chains of single-use unknowns in
+#: general: a one-way return header's mixed enthalpies then nest into one row of 61
+#: entries, and the simulation took 45 instead of 31 ms
+MAX_SINGLE_USE_FILL = 32
 #: with ``keep_potentials``: most unknowns a potential's expression may depend on. With
 #: 2 or more, a ladder's node pressures become sums of pressure drops along the header,
 #: and at rtol 1e-10 their rounding (1e-16 of 1.5 bar) outweighs the tolerance on the
@@ -375,14 +383,42 @@ class _FillTracker:
     capped, so the bookkeeping is linear in the number of incidences.
     """
 
-    def __init__(self, rows, state_rows, stream, potential=None):
+    def __init__(self, rows, state_rows, stream, potential=None, n_derivatives=0,
+                 derivative_rows=()):
         self.rows, self.state_rows = rows, state_rows
         self.stream = stream  # per unknown: is it a stream value (MAX_STREAM_FILL applies)
         self.potential = potential  # per unknown: a potential kept (POTENTIAL_FILL), or None
         self.deps = {}  # solved unknown -> set of kept unknowns j and states (-1 - k)
+        # unknowns 0 .. n_derivatives - 1 are der(states); derivative_rows their equations
+        self.n_derivatives, self.derivative_rows = n_derivatives, set(derivative_rows)
+        self.users = {}  # unknown -> equations that use it
+        for i, r in enumerate(rows):
+            for j in r:
+                self.users.setdefault(j, []).append(i)
+
+    def _feeds_only_a_derivative(self, b):
+        """True when each unknown of ``b`` is a state's derivative no other equation
+        uses, or is used by one other equation only, which gives a state's derivative
+        (a radiator's heat flow that only its energy balance reads)."""
+        own_eqs = set(b.equations)
+        for j in b.unknowns:
+            others = [i for i in self.users.get(j, ()) if i not in own_eqs]
+            if others and not (len(others) == 1 and others[0] in self.derivative_rows):
+                return False
+            if not others and j >= self.n_derivatives:
+                return False
+        return True
 
     def may_solve(self, b):
         own = set(b.unknowns)
+        cap = MAX_STREAM_FILL if any(self.stream[j] for j in own) else MAX_FILL
+        if self.potential is not None and any(self.potential[j] for j in own):
+            cap = min(cap, POTENTIAL_FILL)
+        elif self._feeds_only_a_derivative(b):
+            # substituted, it fills nothing in: the state's derivative takes its
+            # dependencies in place of itself, and the Jacobian loses a row and a column
+            # (kept algebraic, it would carry the same dependencies in its own row)
+            cap = max(cap, MAX_SINGLE_USE_FILL)
         out = set()
         for i in b.equations:
             for j in self.rows[i]:
@@ -396,9 +432,6 @@ class _FillTracker:
             n_states = sum(1 for j in out if j < 0)
             # chains of algebraic unknowns are what fills the Jacobian in; a sum over
             # many states (the torques of 16 cylinders on one crankshaft) is one dense row
-            cap = MAX_STREAM_FILL if any(self.stream[j] for j in own) else MAX_FILL
-            if self.potential is not None and any(self.potential[j] for j in own):
-                cap = min(cap, POTENTIAL_FILL)
             if len(out) - n_states > cap or n_states > MAX_STATE_FILL:
                 return False
         self._pending = out
