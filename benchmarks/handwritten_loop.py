@@ -1,0 +1,238 @@
+"""The one-way cooling ladder written by hand in CasADi in loop form: the faster floor.
+
+:class:`handwritten.LadderDAE` is the floor of ``cooling_ladder(n,
+allow_flow_reversal=False)`` written with nodes and pressures: 6 n + 1
+algebraic unknowns (header, branch and return flows, supply and return node
+pressures, the pump outlet pressure, the return header's enthalpy flows).
+:class:`LadderLoopDAE` is the SAME equations, the same state vector and
+parameters ``p = [heat (W), pump speed (rpm), air mass flow (kg/s)]``,
+written the way the two-way floor (:mod:`handwritten_two_way`) found cheaper:
+the node balances solved by hand, so that only the ``n + 1`` header flows and
+the ``n`` enthalpy flows of the return header are algebraic unknowns
+(2 n + 1), IDAS with the sparse linear solver of benchtwin's integrators
+(:data:`benchtwin.solver.compile.LINEAR_SOLVER`), the same tolerances and
+output grid.
+
+    python benchmarks/handwritten_loop.py [47,99,299,999]    # agreement with LadderDAE
+
+prints the largest final-state difference to :class:`handwritten.LadderDAE`
+on every state, beside each model's own error against this model at rtol
+1e-11; ``tests/test_handwritten_loop.py`` checks the right-hand sides are the
+same at random states, and the final states after a run.
+
+What it mirrors (``benchmarks/handwritten.py``, ``LadderDAE.__init__``)
+---------------------------------------------------------------------
+* the pump head ``H0 (n/n0)^2 - kH Q sqrt(Q^2 + Q_small^2)``, losses ``K Q
+  sqrt(Q^2 + Q_small^2)`` (Q_small = 1e-6 m3/s) of the jacket, the ``n``
+  series segments (``n`` times one's loss), the supply and return hoses, the
+  radiators, the bypass and the return pipe; the tank holds the pump inlet
+  at ``p_tank`` and carries no flow;
+* exact upwinding (flows positive): the jacket is fed by the return pipe,
+  each segment by the one before, every radiator and the bypass by the last
+  segment;
+* the return header mixed in its enthalpy flows ``H_i = q_i T_ret_i = r_i
+  T_rad_i + H_(i+1)`` (``H_n = b T_byp``), the return pipe fed by ``H_0``:
+  written in temperatures, the far nodes' rows hang on vanishing flows
+  (LadderDAE's docstring);
+* the radiator's effectiveness-NTU with ``C = cp sqrt(m^2 + 1e-12)`` on both
+  sides, air at T0; the jacket wall ``UA (T_block - T_j)``.
+
+Where it differs (mathematically the same system, arranged by hand)
+-------------------------------------------------------------------
+* Loop form. The supply node balances give the branch flows ``r_i = s_i -
+  s_(i+1)``, the return node balances the return header flows ``q_i = s_i``
+  (LadderDAE also leaves out the tank junction's balance, so its ``q_0 = m``
+  is this one), and the node pressures drop out of one loop equation per
+  header flow: the pump loop (pump head against the jacket, segments, first
+  hoses, first radiator, return pipe), ``n - 1`` rung loops ``L_rad_i -
+  L_hoses(s_(i+1)) - L_rad_(i+1) = 0`` and the bypass loop. A tridiagonal
+  Jacobian instead of the node-pressure network's 5 n + 1 rows.
+* Losses in series that carry the same flow are one ``(K_1 + K_2 + ...) Q
+  sqrt(Q^2 + Q_small^2)``: the same numbers to rounding.
+* The enthalpy flows ``H`` stay algebraic unknowns. Solved explicitly, ``H_0
+  = sum r_i T_rad_i + b T_byp`` puts a full row (every header flow and
+  radiator) into the return pipe's derivative, and IDAS's sparse QR fills it
+  in: 22 ms -> 380 ms a run at 999 components (measured).
+* Accuracy of starved branches. LadderDAE resolves a branch flow through
+  node pressures of 1.5e5 Pa, whose rounding (3e-11 Pa) is a flow of about
+  2e-12 kg/s through a radiator's linearized loss; here a rung's loop
+  residual is of the size of its own losses, so a starved branch's 1e-13
+  kg/s (999 components) is resolved. What this changes in a starved
+  radiator's temperature, ``2e-12 kg/s x dT x t / (rho V)``, is below 1e-8 K
+  over the benchmark's run.
+* ``ca.cse`` on the expressions, as :mod:`handwritten_two_way` does.
+* The start guess: the loop equations solved by CasADi's Newton (LadderDAE
+  solves its node network with :mod:`scipy_rhs`'s Newton), ``H_i = s_i T0``;
+  IDAS's ``calc_ic`` makes it consistent.
+"""
+
+import casadi as ca
+import numpy as np
+
+from ladder import LADDER, LADDER_INPUTS, T0, branches_for, final_states
+
+from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
+
+G_N = 9.81       # m/s2, as the library's pipes and pumps
+EPS_Q = 1e-6     # m3/s, V_FLOW_SMALL: quadratic losses linear below it
+EPS_M = 1e-6     # kg/s, M_FLOW_SMALL: the radiator's regularized capacity rates
+CP_AIR = 1007.0  # J/(kg K), the radiator's default
+
+
+def loss(K, Q):
+    """``K Q sqrt(Q^2 + Q_small^2)`` (Pa), Q in m3/s."""
+    return K * Q * ca.sqrt(Q * Q + EPS_Q ** 2)
+
+
+class LadderLoopDAE:
+    """The one-way cooling ladder with ``n`` branches as one CasADi DAE in loop form.
+
+    Parameters
+    ----------
+    n : int, >= 2
+        Series segments and radiator branches (``ladder.cooling_ladder(n,
+        allow_flow_reversal=False)``).
+
+    Attributes
+    ----------
+    dae : dict of SX, the DAE for ``ca.integrator`` (x, z, p, ode, alg)
+    nx, nz : int, numbers of states (2 n + 4) and algebraic unknowns (2 n + 1)
+    x0, z0 : ndarray, start values (K; kg/s and kg K/s)
+    """
+
+    def __init__(self, n):
+        if n < 2:  # CasADi slices an empty vector 1 x 0, which vertcat cannot join
+            raise ValueError(f"LadderLoopDAE needs n >= 2 branches, got {n} "
+                             "(LadderDAE cannot be built with n = 1 either)")
+        P, md = LADDER, LADDER["medium"]
+        rho, cp = md.rho0, md.cp
+        pu, jk, sg, rd = P["pump"], P["jacket"], P["seg"], P["rad"]
+        self.n = n
+        T_block, T_j, T_byp, T_rp = (ca.SX.sym(k) for k in ("T_block", "T_j", "T_byp", "T_rp"))
+        T_seg, T_rad = ca.SX.sym("T_seg", n), ca.SX.sym("T_rad", n)
+        x = ca.vertcat(T_block, T_j, T_seg, T_rad, T_byp, T_rp)
+        # algebraic unknowns: s[i] the flow into supply node i (kg/s; s_0 the pump's, s_n
+        # the bypass's, s_i also the flow out of return node i), H[i] the enthalpy flow out
+        # of return node i towards the pump (kg K/s)
+        s, H = ca.SX.sym("s", n + 1), ca.SX.sym("H", n)
+        z = ca.vertcat(s, H)
+        heat, speed, m_air = ca.SX.sym("heat"), ca.SX.sym("speed"), ca.SX.sym("m_air")
+        p = ca.vertcat(heat, speed, m_air)
+
+        m, b = s[0], s[n]
+        r = s[:n] - s[1:]            # branch flows (supply node balances)
+        # -- hydraulics: one loop equation per header flow
+        Q = m / rho
+        head = pu["H0"] * (speed / pu["n0"]) ** 2 - pu["kH"] * Q * ca.sqrt(Q * Q + EPS_Q ** 2)
+        L_rad = loss(rd["K"], r / rho)
+        K_hoses = P["sup"]["K"] + P["ret"]["K"]
+        alg = [
+            # pump loop: tank, pump, jacket, segments, first hoses and rung, return pipe
+            rho * G_N * head - loss(jk["K"] + n * sg["K"] + K_hoses + P["ret_pipe"]["K"], Q)
+            - L_rad[0],
+            # rung i against sup_(i+1), rung i+1 and ret_(i+1)
+            L_rad[:n - 1] - loss(K_hoses, s[1:n] / rho) - L_rad[1:],
+            # the last rung and the bypass
+            L_rad[n - 1] - loss(P["bypass"]["K"], b / rho),
+            # return header mixing in enthalpy flows: H_i = r_i T_rad_i + H_(i+1)
+            H - r * T_rad - ca.vertcat(H[1:], b * T_byp),
+        ]
+        # -- energy balances (h = cp (T - T_ref); flows positive: upwind is the inflow side)
+        T_sup = T_seg[-1]
+        C_c = cp * ca.sqrt(r * r + EPS_M ** 2)
+        C_a = rd.get("cp_air", CP_AIR) * ca.sqrt(m_air * m_air + EPS_M ** 2)
+        C_min, C_max = ca.fmin(C_c, C_a), ca.fmax(C_c, C_a)
+        NTU, Cr = rd["UA"] / C_min, C_min / C_max
+        eff = -ca.expm1(NTU ** 0.22 / Cr * ca.expm1(-Cr * NTU ** 0.78))
+        Q_rad = eff * C_min * (T_sup - T0)               # air enters at T0
+        Q_wall = jk["UA"] * (T_block - T_j)
+        T_seg_in = ca.vertcat(T_j, T_seg[:-1])
+        ode = ca.vertcat(
+            (heat - Q_wall) / jk["C_block"],
+            (m * cp * (T_rp - T_j) + Q_wall) / (rho * jk["V"] * cp),
+            m * (T_seg_in - T_seg) / (rho * sg["V"]),
+            (r * cp * (T_sup - T_rad) - Q_rad) / (rho * rd["V"] * cp),
+            b * (T_sup - T_byp) / (rho * P["bypass"]["V"]),
+            (H[0] - m * T_rp) / (rho * P["ret_pipe"]["V"]),
+        )
+        ode, alg_all = ca.cse([ode, ca.vertcat(*alg)])
+        self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": alg_all}
+        self.nx, self.nz = x.numel(), z.numel()
+        self.x0 = np.full(self.nx, T0)
+        # start guess: the n + 1 loop equations (flows and pump speed only) by Newton,
+        # every temperature at T0
+        network = ca.Function("network", [s, p], [alg_all[:n + 1]])
+        self._network = ca.rootfinder("network", "newton", network, {
+            "linear_solver": LINEAR_SOLVER, "abstol": 1e-9, "max_iter": 100})
+        m_guess = 2e-3 * rho  # kg/s, 2 L/s, falling along the header
+        self._s_guess = np.linspace(m_guess, m_guess / n, n + 1)
+        self.z0 = self.start(LADDER_INPUTS)
+        self._cache = {}
+
+    def start(self, inputs):
+        """Algebraic start guess (``z``) for ``inputs``: header flows solved, ``H_i = s_i T0``."""
+        flows = np.array(self._network(self._s_guess, self._p(inputs))).ravel()
+        return np.concatenate([flows, flows[:self.n] * T0])
+
+    @staticmethod
+    def _p(inputs):
+        return [inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]]
+
+    def integrator(self, grid, rtol, atol):
+        """IDAS over ``grid`` (s), cached by grid and tolerances."""
+        key = (tuple(grid), rtol, atol)
+        if key not in self._cache:
+            self._cache[key] = ca.integrator("ladder_loop", "idas", self.dae, grid[0],
+                                             list(grid[1:]), {
+                "reltol": rtol, "abstol": atol, "max_num_steps": 100000,
+                "linear_solver": LINEAR_SOLVER, "calc_ic": True})
+        return self._cache[key]
+
+    def simulate(self, grid, inputs, rtol, atol):
+        """States on ``grid`` (array nx by len(grid)-1); ``inputs`` as LADDER_INPUTS."""
+        F = self.integrator(grid, rtol, atol)
+        same = all(inputs[k] == LADDER_INPUTS[k] for k in LADDER_INPUTS)
+        z0 = self.z0 if same else self.start(inputs)
+        return np.array(F(x0=self.x0, z0=z0, p=self._p(inputs))["xf"])
+
+    def final(self, xf):
+        """Final values by benchtwin path, for comparison."""
+        return final_states(xf[:, -1], self.n)
+
+    def flowing(self, ref):
+        """Paths of ``ref`` that coolant reaches: every state but the radiators carrying
+        less than 100 times the regularization flow at the start (as LadderDAE's)."""
+        s = self.z0[:self.n + 1]
+        r = s[:-1] - s[1:]
+        keep = [k for k in ref if not k.startswith("rad")]
+        return keep + [f"rad{i}.T" for i in range(self.n) if r[i] > 100 * EPS_M]
+
+
+def agreement(components=(47, 99, 299, 999), rtols=(1e-8, 1e-6), t_end=600.0, n_out=61):
+    """Print the largest final-state difference to :class:`handwritten.LadderDAE` over
+    every state (and the starved radiators, below 100 x M_FLOW_SMALL), with each model's
+    error against this model at rtol 1e-11: what integration error explains."""
+    import handwritten
+    grid = np.linspace(0.0, t_end, n_out)
+    print(f"one-way ladder, {t_end:.0f} s: final states, loop form against LadderDAE (K)")
+    for comp in components:
+        n = branches_for(comp)
+        loop, nodes = LadderLoopDAE(n), handwritten.LadderDAE(n)
+        fine = loop.final(loop.simulate(grid, LADDER_INPUTS, 1e-11, 1e-11))
+        starved = [k for k in fine if k not in loop.flowing(fine)]
+        for rtol in rtols:
+            a = loop.final(loop.simulate(grid, LADDER_INPUTS, rtol, rtol))
+            b = nodes.final(nodes.simulate(grid, LADDER_INPUTS, rtol, rtol))
+            diff = {k: abs(a[k] - b[k]) for k in a}
+            worst = max(diff, key=diff.get)
+            print(f"  {4 * n + 7:>5} components, rtol {rtol:.0e}: every state {diff[worst]:.1e} "
+                  f"({worst}), {len(starved)} starved radiators "
+                  f"{max((diff[k] for k in starved), default=0.0):.1e}; errors against rtol "
+                  f"1e-11: loop {max(abs(a[k] - fine[k]) for k in a):.1e}, LadderDAE "
+                  f"{max(abs(b[k] - fine[k]) for k in a):.1e}", flush=True)
+
+
+if __name__ == "__main__":
+    import sys
+    agreement([int(c) for c in sys.argv[1].split(",")] if len(sys.argv) > 1
+              else (47, 99, 299, 999))
