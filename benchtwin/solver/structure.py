@@ -123,10 +123,11 @@ def structure(flat, merge_common=None, keep_potentials=False):
     decls = {v.sym.element_hash(): v for v in flat.variables}
     param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
 
-    # derivative symbols used anywhere (der(x) and higher)
-    all_res = [e.residual for e in flat.equations]
-    der_decls = _derivatives_used(all_res, decls)
-    state_h = {d.of.sym.element_hash() for d in der_decls if d.order == 1}
+    # the variables whose derivative was taken (der() makes its symbol): alias elimination
+    # keeps one of them as an alias set's canonical member. Which derivatives the
+    # equations really use is read from their sparsity after elimination.
+    state_h = {d.of.sym.element_hash() for d in _derivative_candidates(decls.values())
+               if d.order == 1}
 
     # -- alias elimination
     equations, aliases = find_aliases(flat.equations, set(decls), state_h,
@@ -146,20 +147,22 @@ def structure(flat, merge_common=None, keep_potentials=False):
         # one vector product instead of one Python-level CasADi operation per alias
         old_vec = ca.vertcat(*old)
         new_vec = ca.vertcat(*canons) * ca.DM(signs)
-        res = ca.substitute([e.residual for e in equations], [old_vec], [new_vec]) \
-            if equations else []
+        # one vector in and out: the sparsity pattern below takes it as it is
+        res_vec = ca.substitute(_vec([e.residual for e in equations]), old_vec, new_vec)
+        res = ca.vertsplit(res_vec)
         equations = [FlatEquation(r, e.origin, e.label, e.kind) for e, r in zip(equations, res)]
         alias_sub = (old_vec, new_vec)
     else:
         alias_sub = None
+        res = [e.residual for e in equations]
+        res_vec = _vec(res)
 
     remaining = [v for h, v in decls.items() if h not in aliases]
-    res = [e.residual for e in equations]
     # one sparsity pattern of the residuals on every derivative and variable symbol
     # serves the derivatives used, the incidence on the unknowns and that on the states
     # (three passes over the residuals before)
     candidates = _derivative_candidates(remaining)
-    pattern = _Pattern(res, [d.sym for d in candidates] + [v.sym for v in remaining])
+    pattern = _Pattern(res_vec, [d.sym for d in candidates] + [v.sym for v in remaining])
     der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
                                      if k < len(candidates)])
 
@@ -179,6 +182,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         from .pantelides import reduce_index  # index > 1
         red = reduce_index(equations, states, algebraic, flat)
         equations, res = red.equations, [e.residual for e in red.equations]
+        res_vec = _vec(res)
         states, unknowns, dummies = red.states, red.unknowns, red.dummies
         stats["index_reduction"] = red.report
         rows = incidence(res, unknowns)
@@ -211,7 +215,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     derivative_rows = {i for i, j in matching.items() if j < len(states)}
     fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
-    pivots = _scalar_solutions(blocks, rows, res, unknowns, param_h)
+    pivots = _scalar_solutions(blocks, rows, res_vec, unknowns, param_h)
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
         sol = b.solution if isinstance(b, _Pair) else \
             _solve_block(b, res, unknowns, param_h, pivots)
@@ -261,9 +265,16 @@ def structure(flat, merge_common=None, keep_potentials=False):
     z_init = list(z)
     if fill_kept:
         # start guesses of the unknowns kept for sparsity: their solutions evaluated in
-        # BLT order, i.e. fully substituted (dense, but only evaluated, never differentiated)
-        full, _ = ca.substitute_inplace(chain_syms, chain_exprs, [], False)
-        guess = {sym.element_hash(): e for sym, e in zip(chain_syms, full)}
+        # BLT order, i.e. fully substituted (dense, but only evaluated, never differentiated):
+        # the solved unknowns by their final expressions, then the kept ones among
+        # themselves (a pass over the whole chain cost 5 % of the build)
+        kept_h = {sym.element_hash() for sym in fill_kept}
+        kept_exprs = [e for sym, e in zip(chain_syms, chain_exprs) if sym.element_hash() in kept_h]
+        if solved_syms:
+            kept_exprs = ca.substitute(kept_exprs, [ca.vertcat(*solved_syms)],
+                                       [ca.vertcat(*solved_exprs)])
+        full, _ = ca.substitute_inplace(fill_kept, kept_exprs, [], False)
+        guess = {sym.element_hash(): e for sym, e in zip(fill_kept, full)}
         z_init = [guess.get(v.element_hash(), v) for v in z]
 
     # every original symbol in one substitution: aliases go straight to their canonical
@@ -507,7 +518,7 @@ def _torn(blocks, rows, res, unknowns, param_h, pivots):
                 yield _Pair(pairs[j][0], j, pairs[j][1])
 
 
-def _scalar_solutions(blocks, rows, res, unknowns, param_h):
+def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h):
     """Explicit solutions of every scalar pair (equation i, unknown j) the passes may use.
 
     Returns ``{(i, j): (([v], [expr]), kind)}`` with kind 'constant' or 'parameter' for
@@ -533,9 +544,11 @@ def _scalar_solutions(blocks, rows, res, unknowns, param_h):
         batch[1].add(j)
         batch[2].update(used - {j})
     out = {}
+    unknown_vec = _vec(unknowns)
     for members, _, _ in batches:
-        fs = ca.vertcat(*[res[i] for i, _ in members])
-        vs = ca.vertcat(*[unknowns[j] for _, j in members])
+        # rows picked from the residual and unknown vectors in C++, not rebuilt from lists
+        fs = res_vec[[i for i, _ in members]]
+        vs = unknown_vec[[j for _, j in members]]
         a = ca.densify(ca.diag(ca.jacobian(fs, vs)))  # no cross terms within a batch
         nonlinear = set(ca.jacobian_sparsity(a, vs).get_triplet()[0])
         syms = ca.symvar(a)
@@ -578,6 +591,10 @@ def _solve_block(b, res, unknowns, param_h, pivots):
     return None
 
 
+def _vec(items):
+    return ca.vertcat(*items) if items else ca.SX(0, 1)
+
+
 def _only_parameters(expr, param_hashes):
     if expr.is_constant():
         return True
@@ -614,10 +631,11 @@ class _Pattern:
     gives the incidence on any list of those symbols (as :func:`incidence` would)."""
 
     def __init__(self, residuals, symbols):
-        self.n_rows = len(residuals)
+        """``residuals``: a column SX."""
+        self.n_rows = residuals.numel()
         self.column = {s.element_hash(): k for k, s in enumerate(symbols)}
-        if residuals and symbols:
-            spt = ca.jacobian_sparsity(ca.vertcat(*residuals), ca.vertcat(*symbols)).T
+        if self.n_rows and symbols:
+            spt = ca.jacobian_sparsity(residuals, ca.vertcat(*symbols)).T
             colind, row = spt.colind(), spt.row()
             self._cols = [row[colind[i]:colind[i + 1]] for i in range(self.n_rows)]
         else:
@@ -634,20 +652,6 @@ class _Pattern:
             r.sort()
             out.append(r)
         return out
-
-
-def _derivatives_used(residuals, decls):
-    """Derivative declarations (der(x), der2(x)...) of ``decls`` the residuals use.
-
-    Candidates come from the declarations (a derivative symbol exists once
-    ``der()`` was taken); one sparsity pattern tells which are used, instead
-    of looking up every symbol of every residual.
-    """
-    candidates = _derivative_candidates(decls.values())
-    if not residuals or not candidates:
-        return []
-    sp = ca.jacobian_sparsity(ca.vertcat(*residuals), ca.vertcat(*[d.sym for d in candidates]))
-    return _sorted_derivatives([candidates[k] for k in sorted(set(sp.get_col()))])
 
 
 def _check_well_posed(equations, variables, der_decls, flat):
