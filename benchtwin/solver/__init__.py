@@ -19,20 +19,23 @@ __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "Fla
            "StructuredDAE", "build", "simulate", "steady_state"]
 
 
-def build(system, compile_c=False, merge_common=None):
+def build(system, compile_c=False, merge_common=None, keep_potentials=False):
     """Flatten, analyse and compile ``system``; cached on the system object.
 
     ``compile_c=True`` also generates and compiles C code for the DAE through
     CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
     more to build, faster steps for long runs. ``merge_common=False`` skips
     merging common subexpressions (see :func:`structure`): the fastest build,
-    slower residuals.
+    slower residuals. ``keep_potentials=True`` keeps the network potentials
+    (pressures) algebraic: 10-30 % slower steps, robust at rtol 1e-10 on large
+    networks; a simulation that fails without it rebuilds with it by itself.
     """
     cached = system.__dict__.get("_compiled")
     if cached is None:
         for child in system.children.values():
             child.check_balance()
-        cached = CompiledSystem(structure(flatten(system), merge_common=merge_common))
+        cached = CompiledSystem(structure(flatten(system), merge_common=merge_common,
+                                          keep_potentials=keep_potentials))
         system.__dict__["_compiled"] = cached
     if compile_c and getattr(cached, "compiled_library", None) is None:
         cached.compile_c()
