@@ -52,15 +52,23 @@ Where it differs (mathematically the same system, arranged by hand)
 * The enthalpy flows ``H`` stay algebraic unknowns. Solved explicitly, ``H_0
   = sum r_i T_rad_i + b T_byp`` puts a full row (every header flow and
   radiator) into the return pipe's derivative, and IDAS's sparse QR fills it
-  in: 22 ms -> 380 ms a run at 999 components (measured).
-* Accuracy of starved branches. LadderDAE resolves a branch flow through
-  node pressures of 1.5e5 Pa, whose rounding (3e-11 Pa) is a flow of about
-  2e-12 kg/s through a radiator's linearized loss; here a rung's loop
-  residual is of the size of its own losses, so a starved branch's 1e-13
-  kg/s (999 components) is resolved. What this changes in a starved
-  radiator's temperature, ``2e-12 kg/s x dT x t / (rho V)``, is below 1e-8 K
-  over the benchmark's run.
-* ``ca.cse`` on the expressions, as :mod:`handwritten_two_way` does.
+  in: 20 ms -> 380-480 ms a run at 999 components (measured).
+* Sizes at 999 components (``ladder_stats.py 999 --one-way``): 497 algebraic
+  unknowns against 1,489, 3.7k Jacobian nonzeros against 6.2k, 13k residual
+  operations against 18k. IDAS's error test weighs the algebraic unknowns
+  too, LadderDAE's pressures among them, so the two take different steps
+  (172 and 195 at rtol 1e-6) and their final states agree to integration
+  error, not to rounding.
+* Rounding in the weak branches. LadderDAE's node pressures (up to 3e5 Pa,
+  an ulp of 6e-11 Pa) leave a branch flow in the linear range of its
+  radiator's loss (below about 1e-3 kg/s) uncertain by some ulps over ``K
+  Q_small / rho`` = 14 Pa s/kg, 4e-12 kg/s each (measured 2.7e-11 kg/s, in a
+  1.2e-4 kg/s branch at 999 components); a rung's loop residual here is of
+  its own losses' size. Both resolve the far branches' flows (1.7e-19 kg/s at
+  999 components) to 2e-4 of themselves. In the derivatives this is below
+  1.4e-10 K/s (the tests), in the final states far below integration error.
+* No ``ca.cse`` (which :mod:`handwritten_two_way` gains 4 % from): here it
+  merges 3 of 13k operations and changes no timing (measured).
 * The start guess: the loop equations solved by CasADi's Newton (LadderDAE
   solves its node network with :mod:`scipy_rhs`'s Newton), ``H_i = s_i T0``;
   IDAS's ``calc_ic`` makes it consistent.
@@ -155,7 +163,7 @@ class LadderLoopDAE:
             b * (T_sup - T_byp) / (rho * P["bypass"]["V"]),
             (H[0] - m * T_rp) / (rho * P["ret_pipe"]["V"]),
         )
-        ode, alg_all = ca.cse([ode, ca.vertcat(*alg)])
+        alg_all = ca.vertcat(*alg)
         self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": alg_all}
         self.nx, self.nz = x.numel(), z.numel()
         self.x0 = np.full(self.nx, T0)

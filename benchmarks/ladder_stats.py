@@ -3,9 +3,10 @@ hand-written models, at one size.
 
     python benchmarks/ladder_stats.py [components] [--one-way]     (default 999, two-way parts)
 
-Rows: benchtwin; the hand-written one-way model (:mod:`handwritten`); with two-way parts
-(no ``--one-way``) also the hand-written two-way model (:mod:`handwritten_two_way`), the
-same equations as benchtwin's.
+Rows: benchtwin; the hand-written one-way model (:mod:`handwritten`, nodes and
+pressures); with ``--one-way`` also the same equations in loop form
+(:mod:`handwritten_loop`, header flows only), with two-way parts the hand-written two-way
+model (:mod:`handwritten_two_way`), the same equations as benchtwin's.
 """
 
 import os
@@ -16,6 +17,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import handwritten  # noqa: E402
+import handwritten_loop  # noqa: E402
 import handwritten_two_way  # noqa: E402
 import ladder  # noqa: E402
 
@@ -40,7 +42,9 @@ def main(components=999, one_way=False):
     grid = np.linspace(0.0, 600.0, 61)
     rows = []
     floors = [("hand-written", handwritten.LadderDAE)]
-    if not one_way:
+    if one_way:
+        floors.append(("hand-written loop", handwritten_loop.LadderLoopDAE))
+    else:
         floors.append(("hand-written 2-way", handwritten_two_way.LadderTwoWayDAE))
     for name, model in floors:
         hw = model(n)

@@ -8,9 +8,11 @@ the balance checks done on assignment), flattening, the structural passes,
 CasADi function and integrator creation, the first simulation, and a
 repeated simulation with new parameters (no rebuild); then the same system
 written by hand in CasADi (:mod:`handwritten`, same equations, tolerances
-and output grid; for the two-way ladder also :mod:`handwritten_two_way`, the
-two-way parts' equations by hand, compared on every state) and with scipy
-``solve_ivp`` BDF and a Python right-hand side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
+and output grid; for the one-way ladder also :mod:`handwritten_loop`, the same
+equations in loop form, the faster floor; for the two-way ladder
+:mod:`handwritten_two_way`, the two-way parts' equations by hand; both compared
+on every state) and with scipy ``solve_ivp`` BDF and a Python right-hand
+side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
 runs, all measured in this one run, so the ratios compare like with like on
 a noisy machine. The final-state difference to the hand-written model is
 printed beside each ratio. ``--quick`` runs the small sizes only (under a
@@ -34,6 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import handwritten  # noqa: E402
+import handwritten_loop  # noqa: E402
 import handwritten_two_way  # noqa: E402
 import ladder  # noqa: E402
 import scipy_rhs  # noqa: E402
@@ -98,7 +101,22 @@ def ladder_case(components, repeats, with_scipy, one_way=False):
     except RuntimeError as exc:  # the comparison fails, not benchtwin: say so, go on
         t["handwritten_error"] = str(exc).strip().splitlines()[-1][:200]
         print(f"ladder {components}: hand-written model failed: {t['handwritten_error']}")
-    if not one_way:
+    if one_way:
+        # the one-way floor in loop form (header flows only): LadderDAE's equations,
+        # written the cheaper way; compared on every state
+        try:
+            hwl_build, hwl = clock(lambda: handwritten_loop.LadderLoopDAE(n))
+            hwl_build += clock(lambda: hwl.integrator(grid, RTOL, ATOL))[0]
+            t["handwritten_loop_build"] = hwl_build
+            t["handwritten_loop_simulate"] = median_time(
+                lambda: hwl.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL), repeats)
+            refl = hwl.final(hwl.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
+            t["diff_handwritten_loop_K"] = max(abs(res.final(k) - v) for k, v in refl.items())
+        except RuntimeError as exc:
+            t["handwritten_loop_error"] = str(exc).strip().splitlines()[-1][:200]
+            print(f"ladder {components}: hand-written loop-form model failed: "
+                  f"{t['handwritten_loop_error']}")
+    else:
         # the two-way floor: benchtwin's two-way equations by hand, compared on every state
         try:
             hw2_build, hw2 = clock(lambda: handwritten_two_way.LadderTwoWayDAE(n))
@@ -233,8 +251,13 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
             f", bt/hw2 {fmt(ratio(r['simulate'], r.get('handwritten_two_way_simulate')), '.2f')}"
             f" (two-way floor, every state within "
             f"{fmt(r.get('diff_handwritten_two_way_K'), '.1e')} K)")
+        loop = "" if not r.get("one_way") else (
+            f", bt/hwL {fmt(ratio(r['simulate'], r.get('handwritten_loop_simulate')), '.2f')}"
+            f" (loop-form floor, every state within "
+            f"{fmt(r.get('diff_handwritten_loop_K'), '.1e')} K)")
         print(f"  ladder {r['components']:>6} components{', one-way' if r.get('one_way') else ''}:"
-              f" bt/hw {fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}, "
+              f" bt/hw {fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}" + loop
+              + ", "
               f"scipy/bt {fmt(ratio(sc, r['simulate']), '.1f')}, "
               f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K" + two_way)
     for r in erows:
@@ -250,18 +273,24 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
 
 
 def _ladder_table(title, lrows, slope):
-    """One ladder table; two-way rows add the two-way floor's columns (hw2)."""
+    """One ladder table; two-way rows add the two-way floor's columns (hw2), one-way rows
+    the loop-form floor's (hwL)."""
     print(f"\n{title} (median simulate of repeats; seconds)")
     two_way = any(not r.get("one_way") for r in lrows)
+    one_way = any(r.get("one_way") for r in lrows)
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
-            "dT hw [K]", "starved") + (("hw2 sim", "bt/hw2", "dT hw2") if two_way else ())
+            "dT hw [K]", "starved") + (("hw2 sim", "bt/hw2", "dT hw2") if two_way else ()) \
+        + (("hwL sim", "bt/hwL") if one_way else ())
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
         hw2 = (fmt(r.get("handwritten_two_way_simulate")),
                fmt(ratio(r["simulate"], r.get("handwritten_two_way_simulate")), ".2f"),
                fmt(r.get("diff_handwritten_two_way_K"), ".1e")) if two_way else ()
+        hwl = (fmt(r.get("handwritten_loop_simulate")),
+               fmt(ratio(r["simulate"], r.get("handwritten_loop_simulate")), ".2f")) \
+            if one_way else ()
         print(" ".join(f"{c:>9}" for c in (
             r["components"], r["states"], r["algebraics"], fmt(r["construct"]),
             fmt(r["flatten"]), fmt(r["structure"]), fmt(r["functions"]), fmt(r["integrator"]),
@@ -269,7 +298,7 @@ def _ladder_table(title, lrows, slope):
             fmt(r["resimulate_new_params"]), fmt(r.get("handwritten_simulate")), fmt(sc),
             fmt(ratio(r["simulate"], r.get("handwritten_simulate")), ".2f"),
             fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
-            fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2))
+            fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2 + hwl))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
 
 
@@ -322,6 +351,11 @@ def plot(lrows, path, orows=()):
     if orows:
         a2.loglog([r["components"] for r in orows], [r["simulate"] for r in orows], "s--",
                   label="benchtwin, one-way parts")
+        pts = [(r["components"], r["handwritten_loop_simulate"]) for r in orows
+               if r.get("handwritten_loop_simulate")]
+        if pts:
+            a2.loglog([p[0] for p in pts], [p[1] for p in pts], "^--",
+                      label="hand-written CasADi, one-way, loop form")
     a2.set_xlabel("components")
     a2.set_ylabel("time [s]")
     a2.set_title(f"simulate {T_END:.0f} s (median)")
@@ -366,7 +400,8 @@ def main(argv=None):
             print(f"ladder {r['components']}{' one-way' if one_way else ''}: build "
                   f"{r['build']:.3f} s, simulate {r['simulate']:.3f} s (hand-written "
                   f"{fmt(r.get('handwritten_simulate'), '.3f')} s"
-                  + ("" if one_way else ", two-way hand-written "
+                  + (f", loop form {fmt(r.get('handwritten_loop_simulate'), '.3f')} s"
+                     if one_way else ", two-way hand-written "
                      f"{fmt(r.get('handwritten_two_way_simulate'), '.3f')} s") + ")"
                   + (f", peak RSS {r['peak_rss_MB']:.0f} MB" if "peak_rss_MB" in r else ""),
                   flush=True)
@@ -386,13 +421,15 @@ def main(argv=None):
                           "handwritten_simulate_s": r.get("handwritten_simulate"),
                           "scipy_simulate_s": r.get("scipy_simulate"),
                           "handwritten_two_way_simulate_s": r.get("handwritten_two_way_simulate"),
+                          "handwritten_loop_simulate_s": r.get("handwritten_loop_simulate"),
                           "details": r})
         for r in erows:
             cases.append({"system": "engine", "n": r["cylinders"], "build_s": r["build"],
                           "simulate_s": r["simulate"],
                           "handwritten_simulate_s": r["handwritten_simulate"],
                           "scipy_simulate_s": r["scipy_simulate"],
-                          "handwritten_two_way_simulate_s": None, "details": r})
+                          "handwritten_two_way_simulate_s": None,
+                          "handwritten_loop_simulate_s": None, "details": r})
         with open(args.json, "w") as fh:
             json.dump({"cases": cases, "build_exponent": slope,
                        "build_exponent_one_way": oslope}, fh, indent=1)
