@@ -20,6 +20,7 @@ import math
 import casadi as ca
 
 from ..errors import ConnectionError_, InputError, ModelDefinitionError
+from .gcpause import gc_paused
 from .ports import Port, SignalPort
 from .variables import Discrete, InStream, Parameter, Variable, lookup
 
@@ -116,6 +117,14 @@ class Component:
     """
 
     partial = False
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        # a constructor allocates symbols and declarations that all stay alive: with the
+        # collector running, its collections walked the whole model again and again
+        # (a third of the construction time of the 999-component ladder)
+        if "__init__" in cls.__dict__:
+            cls.__init__ = gc_paused(cls.__dict__["__init__"])
 
     def __init__(self, name):
         object.__setattr__(self, "_ready", False)
@@ -271,6 +280,7 @@ class Component:
                 hint="an input may be driven by one output only; connect an output to inputs")
         self.connections.append(ports)
 
+    @gc_paused
     def check_balance(self):
         """Raise :class:`UnbalancedComponentError` unless equations match unknowns."""
         # ``partial`` marks the class that declares it, not its subclasses: a leaf
@@ -344,6 +354,7 @@ def check_compatible(a, b):
             hint="ports of one connection must share a domain")
 
 
+@gc_paused
 def connect(*ports):
     """Join ports of one domain: potentials become equal, flows sum to zero.
 

@@ -18,7 +18,7 @@ import casadi as ca
 from ..components.ports import SignalPort
 from ..components.variables import Variable
 from ..errors import ConnectionError_
-from .gcpause import gc_paused
+from ..components.gcpause import gc_paused
 from .templates import Pending, equations_of, instream_streams, materialize, replay_bound
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from ..components.variables import DerivativeOf, derivative_symbol, lookup
 from ..errors import StructuralError
 from .alias import find_aliases
-from .gcpause import gc_paused
+from ..components.gcpause import gc_paused
 from .blt import Block, blt
 from .dulmage_mendelsohn import dulmage_mendelsohn
 from .flatten import FlatEquation
