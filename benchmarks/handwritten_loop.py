@@ -190,10 +190,10 @@ class LadderLoopDAE:
         """IDAS over ``grid`` (s), cached by grid and tolerances."""
         key = (tuple(grid), rtol, atol)
         if key not in self._cache:
+            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
+                    "linear_solver": LINEAR_SOLVER, "calc_ic": True}
             self._cache[key] = ca.integrator("ladder_loop", "idas", self.dae, grid[0],
-                                             list(grid[1:]), {
-                "reltol": rtol, "abstol": atol, "max_num_steps": 100000,
-                "linear_solver": LINEAR_SOLVER, "calc_ic": True})
+                                             list(grid[1:]), opts)
         return self._cache[key]
 
     def simulate(self, grid, inputs, rtol, atol):
