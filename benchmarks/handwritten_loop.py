@@ -11,7 +11,9 @@ the node balances solved by hand, so that only the ``n + 1`` header flows and
 the ``n`` enthalpy flows of the return header are algebraic unknowns
 (2 n + 1), IDAS with the sparse linear solver of benchtwin's integrators
 (:data:`benchtwin.solver.compile.LINEAR_SOLVER`), the same tolerances and
-output grid.
+output grid. It simulates the benchmark's 600 s in 1/1.7 of LadderDAE's time
+at 999 components, 1/2 at 2,999 and 9,999 (medians of interleaved runs, rtol
+1e-6): the floor for benchtwin's one-way ladder.
 
     python benchmarks/handwritten_loop.py [47,99,299,999]    # agreement with LadderDAE
 
