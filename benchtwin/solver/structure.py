@@ -549,7 +549,10 @@ def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h):
         # rows picked from the residual and unknown vectors in C++, not rebuilt from lists
         fs = res_vec[[i for i, _ in members]]
         vs = unknown_vec[[j for _, j in members]]
-        a = ca.densify(ca.diag(ca.jacobian(fs, vs)))  # no cross terms within a batch
+        # no equation of a batch uses another member's unknown, so the Jacobian is
+        # diagonal and one forward sweep (J times ones) is its diagonal: no sparsity
+        # pattern to compute (the full Jacobian cost 0.6 s at 9,999 components)
+        a = ca.densify(ca.jtimes(fs, vs, ca.DM.ones(vs.numel())))
         nonlinear = set(ca.jacobian_sparsity(a, vs).get_triplet()[0])
         syms = ca.symvar(a)
         varying = [x for x in syms if x.element_hash() not in param_h]
