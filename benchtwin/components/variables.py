@@ -49,7 +49,10 @@ class Declaration:
         self.description = description
         self.sym = sym = _symbol(f"{owner_name(owner)}.{name}" if owner else name)
         self.path = None  # set by flatten
-        _by_hash[sym.element_hash()] = self
+        # the symbol's element hash, kept: structure keys its tables by it, and each
+        # call through the bindings costs half a microsecond (660k at 10,000 components)
+        self.h = sym.element_hash()
+        _by_hash[self.h] = self
 
     def __repr__(self):
         return f"<{self.kind} {self.path or self.name} [{self.unit}]>"

@@ -120,14 +120,13 @@ def structure(flat, merge_common=None, keep_potentials=False):
         merge_common = USE_CSE
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
-    decls = {v.sym.element_hash(): v for v in flat.variables}
+    decls = {v.h: v for v in flat.variables}
     param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
 
     # the variables whose derivative was taken (der() makes its symbol): alias elimination
     # keeps one of them as an alias set's canonical member. Which derivatives the
     # equations really use is read from their sparsity after elimination.
-    state_h = {d.of.sym.element_hash() for d in _derivative_candidates(decls.values())
-               if d.order == 1}
+    state_h = {d.of.h for d in _derivative_candidates(decls.values()) if d.order == 1}
 
     # -- alias elimination
     equations, aliases = find_aliases(flat.equations, set(decls), state_h,
@@ -162,16 +161,18 @@ def structure(flat, merge_common=None, keep_potentials=False):
     # serves the derivatives used, the incidence on the unknowns and that on the states
     # (three passes over the residuals before)
     candidates = _derivative_candidates(remaining)
-    pattern = _Pattern(res_vec, [d.sym for d in candidates] + [v.sym for v in remaining])
+    pattern = _Pattern(res_vec, candidates + remaining)
     der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
                                      if k < len(candidates)])
 
     # -- matching with states known: unknowns are der(states) and algebraics
-    state_h = {d.of.sym.element_hash() for d in der_decls}
-    states = [v for v in remaining if v.sym.element_hash() in state_h]
-    algebraic = [v for v in remaining if v.sym.element_hash() not in state_h]
+    state_h = {d.of.h for d in der_decls}
+    states = [v for v in remaining if v.h in state_h]
+    algebraic = [v for v in remaining if v.h not in state_h]
     unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
-    rows = pattern.rows(unknowns)
+    first = {d.of.h: d for d in der_decls if d.order == 1}  # der(x) declarations by x
+    rows = pattern.rows([(first.get(v.h) or lookup(derivative_symbol(v))).h for v in states]
+                        + [v.h for v in algebraic])
     matching = maximum_matching(rows, len(unknowns))
     if len(matching) < len(res) or len(res) != len(unknowns):
         # a perfect matching here implies one with der(x) counted as x, so the
@@ -207,7 +208,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     streams = [False] * len(states) + [bool(v.is_stream) for v in algebraic] \
         if not dummies else [_is_stream(u) for u in unknowns]
     state_rows = incidence(res, [s.sym for s in states]) if dummies else \
-        pattern.rows([s.sym for s in states])
+        pattern.rows([s.h for s in states])
     potentials = None
     if keep_potentials:
         potentials = [False] * len(states) + [_is_potential(v.sym) for v in algebraic] \
@@ -630,15 +631,15 @@ def _sorted_derivatives(ders):
 
 
 class _Pattern:
-    """Which of ``symbols`` each residual uses, from one CasADi sparsity call; ``rows``
-    gives the incidence on any list of those symbols (as :func:`incidence` would)."""
+    """Which of the symbols of ``decls`` each residual uses, from one CasADi sparsity
+    call; ``rows`` gives the incidence on any list of them (as :func:`incidence` would)."""
 
-    def __init__(self, residuals, symbols):
-        """``residuals``: a column SX."""
+    def __init__(self, residuals, decls):
+        """``residuals``: a column SX; ``decls``: declarations."""
         self.n_rows = residuals.numel()
-        self.column = {s.element_hash(): k for k, s in enumerate(symbols)}
-        if self.n_rows and symbols:
-            spt = ca.jacobian_sparsity(residuals, ca.vertcat(*symbols)).T
+        self.column = {d.h: k for k, d in enumerate(decls)}
+        if self.n_rows and decls:
+            spt = ca.jacobian_sparsity(residuals, ca.vertcat(*[d.sym for d in decls])).T
             colind, row = spt.colind(), spt.row()
             self._cols = [row[colind[i]:colind[i + 1]] for i in range(self.n_rows)]
         else:
@@ -647,8 +648,9 @@ class _Pattern:
     def used_columns(self):
         return sorted({c for cols in self._cols for c in cols})
 
-    def rows(self, unknowns):
-        index = {self.column[u.element_hash()]: j for j, u in enumerate(unknowns)}
+    def rows(self, hashes):
+        """Incidence on the symbols with element hashes ``hashes``, in that order."""
+        index = {self.column[h]: j for j, h in enumerate(hashes)}
         out = []
         for cols in self._cols:
             r = [index[c] for c in cols if c in index]
