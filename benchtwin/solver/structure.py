@@ -247,22 +247,26 @@ def structure(flat, merge_common=None, keep_potentials=False):
     x = [s.sym for s in states]
     state_der = [derivative_symbol(s) for s in states]
     # expressions of every original symbol in terms of x, z, p, u, t
-    targets = list(alg) + list(state_der)
+    # one vector each for the solved unknowns, their solutions and the targets: every
+    # pass below takes them as they are (a list is converted element by element, 1 us each)
+    targets_vec = _vec(list(alg) + list(state_der))
+    solved_vec, solved_def = _vec(solved_syms), _vec(solved_exprs)
     if solved_syms:
-        solved_exprs, targets = ca.substitute_inplace(solved_syms, solved_exprs, targets, False)
-    stats["merged_common"] = bool(targets) and bool(merge_common)
+        (solved_def,), (targets_vec,) = ca.substitute_inplace(
+            [solved_vec], [solved_def], [targets_vec], False)
+    n_targets = targets_vec.numel()
+    stats["merged_common"] = bool(n_targets) and bool(merge_common)
     stats["keep_potentials"] = bool(keep_potentials)
-    if targets and merge_common:
+    if n_targets and merge_common:
         # substitution copies every subexpression it passes through, so terms shared
         # between equations (a pipe's friction law in its flow and its heat balance)
         # end up computed several times: merged again here (ladder: 51k -> 37k
         # operations, which every residual and Jacobian evaluation pays)
-        targets = ca.vertsplit(ca.cse(ca.vertcat(*targets)))
+        targets_vec = ca.cse(targets_vec)
+    targets = ca.vertsplit(targets_vec) if n_targets else []
     alg = targets[:len(alg)]
     ode = targets[len(alg):]
 
-    subst_old = list(solved_syms)
-    subst_new = list(solved_exprs)
     z_init = list(z)
     if fill_kept:
         # start guesses of the unknowns kept for sparsity: their solutions evaluated in
@@ -272,8 +276,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         kept_h = {sym.element_hash() for sym in fill_kept}
         kept_exprs = [e for sym, e in zip(chain_syms, chain_exprs) if sym.element_hash() in kept_h]
         if solved_syms:
-            kept_exprs = ca.substitute(kept_exprs, [ca.vertcat(*solved_syms)],
-                                       [ca.vertcat(*solved_exprs)])
+            kept_exprs = ca.substitute(kept_exprs, [solved_vec], [solved_def])
         full, _ = ca.substitute_inplace(fill_kept, kept_exprs, [], False)
         guess = {sym.element_hash(): e for sym, e in zip(fill_kept, full)}
         z_init = [guess.get(v.element_hash(), v) for v in z]
@@ -281,13 +284,13 @@ def structure(flat, merge_common=None, keep_potentials=False):
     # every original symbol in one substitution: aliases go straight to their canonical
     # symbol's solution (solutions hold no alias, they were found after elimination)
     old_syms, new_exprs = [], []
-    if subst_old:
-        old_syms.append(ca.vertcat(*subst_old))
-        new_exprs.append(ca.vertcat(*subst_new))
+    if solved_syms:
+        old_syms.append(solved_vec)
+        new_exprs.append(solved_def)
     if alias_sub is not None:
         old_syms.append(alias_sub[0])
-        new_exprs.append(ca.substitute(alias_sub[1], old_syms[0], new_exprs[0])
-                         if subst_old else alias_sub[1])
+        new_exprs.append(ca.substitute(alias_sub[1], solved_vec, solved_def)
+                         if solved_syms else alias_sub[1])
 
     def express(exprs):
         return ca.substitute(exprs, old_syms, new_exprs) if old_syms else exprs
