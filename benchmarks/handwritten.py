@@ -31,7 +31,8 @@ import math
 import casadi as ca
 import numpy as np
 
-from ladder import ENGINE, LADDER, T0, engine_diagram, final_states
+from ladder import ENGINE, LADDER, T0, engine_diagram
+from floor import LadderFloor
 
 from benchtwin.library.engine.cylinder_diagram import piecewise_linear
 from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
@@ -45,7 +46,7 @@ def _loss(K, Q):
     return K * Q * ca.sqrt(Q * Q + EPS_Q ** 2)
 
 
-class LadderDAE:
+class LadderDAE(LadderFloor):
     """The cooling ladder with ``n`` branches as one CasADi DAE; ``integrator(grid)`` cached.
 
     Parameters ``p = [heat (W), pump speed (rpm), air mass flow (kg/s)]``.
@@ -108,35 +109,13 @@ class LadderDAE:
             b * (T_sup - T_byp) / (rho * P["bypass"]["V"]),
             (H[0] - m * T_rp) / (rho * P["ret_pipe"]["V"]),
         )
-        self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": ca.vertcat(*alg)}
-        self.nx, self.nz = x.numel(), z.numel()
-        self.x0 = np.full(self.nx, T0)
+        self._set_dae(x, z, p, ode, ca.vertcat(*alg))
         # start guess: the network solved by Newton (as scipy_rhs does), mixtures at T0;
         # IDAS's calc_ic then makes it consistent
         from ladder import LADDER_INPUTS
         from scipy_rhs import LadderRHS
         w = LadderRHS(n, LADDER_INPUTS).solve_network()
         self.z0 = np.concatenate([w, np.flip(np.cumsum(np.flip(w[n:2 * n]))) * T0 + w[2 * n] * T0])
-        self._cache = {}
-
-    def integrator(self, grid, rtol, atol):
-        key = (tuple(grid), rtol, atol)
-        if key not in self._cache:
-            self._cache[key] = ca.integrator("ladder", "idas", self.dae, grid[0], list(grid[1:]), {
-                "reltol": rtol, "abstol": atol, "max_num_steps": 100000,
-                "linear_solver": LINEAR_SOLVER, "calc_ic": True})
-        return self._cache[key]
-
-    def simulate(self, grid, inputs, rtol, atol):
-        """States on ``grid`` (array nx by len(grid)-1); ``inputs`` as LADDER_INPUTS."""
-        F = self.integrator(grid, rtol, atol)
-        sol = F(x0=self.x0, z0=self.z0,
-                p=[inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]])
-        return np.array(sol["xf"])
-
-    def final(self, xf):
-        """Final values by benchtwin path, for comparison."""
-        return final_states(xf[:, -1], self.n)
 
     def flowing(self, ref):
         """Paths of ``ref`` that coolant reaches: every state but the radiators carrying

@@ -79,9 +79,9 @@ Where it differs (mathematically the same system, arranged by hand)
 import casadi as ca
 import numpy as np
 
-from ladder import LADDER, LADDER_INPUTS, T0, branches_for, final_states
+from ladder import LADDER, LADDER_INPUTS, T0, branches_for
+from floor import LadderFloor
 
-from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
 
 G_N = 9.81       # m/s2, as the library's pipes and pumps
 EPS_Q = 1e-6     # m3/s, V_FLOW_SMALL: quadratic losses linear below it
@@ -94,7 +94,7 @@ def loss(K, Q):
     return K * Q * ca.sqrt(Q * Q + EPS_Q ** 2)
 
 
-class LadderLoopDAE:
+class LadderLoopDAE(LadderFloor):
     """The one-way cooling ladder with ``n`` branches as one CasADi DAE in loop form.
 
     Parameters
@@ -109,6 +109,8 @@ class LadderLoopDAE:
     nx, nz : int, numbers of states (2 n + 4) and algebraic unknowns (2 n + 1)
     x0, z0 : ndarray, start values (K; kg/s and kg K/s)
     """
+
+    integrator_name = "ladder_loop"
 
     def __init__(self, n):
         if n < 2:  # CasADi slices an empty vector 1 x 0, which vertcat cannot join
@@ -166,48 +168,13 @@ class LadderLoopDAE:
             (H[0] - m * T_rp) / (rho * P["ret_pipe"]["V"]),
         )
         alg_all = ca.vertcat(*alg)
-        self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": alg_all}
-        self.nx, self.nz = x.numel(), z.numel()
-        self.x0 = np.full(self.nx, T0)
-        # start guess: the n + 1 loop equations (flows and pump speed only) by Newton,
-        # every temperature at T0
-        network = ca.Function("network", [s, p], [alg_all[:n + 1]])
-        self._network = ca.rootfinder("network", "newton", network, {
-            "linear_solver": LINEAR_SOLVER, "abstol": 1e-9, "max_iter": 100})
-        m_guess = 2e-3 * rho  # kg/s, 2 L/s, falling along the header
-        self._s_guess = np.linspace(m_guess, m_guess / n, n + 1)
-        self.z0 = self.start(LADDER_INPUTS)
-        self._cache = {}
+        self._set_dae(x, z, p, ode, alg_all)
+        self._header_flow_solver(s, p, alg_all[:n + 1])  # start: flows solved, H = s T0
 
     def start(self, inputs):
         """Algebraic start guess (``z``) for ``inputs``: header flows solved, ``H_i = s_i T0``."""
-        flows = np.array(self._network(self._s_guess, self._p(inputs))).ravel()
+        flows = self._header_flows(inputs)
         return np.concatenate([flows, flows[:self.n] * T0])
-
-    @staticmethod
-    def _p(inputs):
-        return [inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]]
-
-    def integrator(self, grid, rtol, atol):
-        """IDAS over ``grid`` (s), cached by grid and tolerances."""
-        key = (tuple(grid), rtol, atol)
-        if key not in self._cache:
-            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
-                    "linear_solver": LINEAR_SOLVER, "calc_ic": True}
-            self._cache[key] = ca.integrator("ladder_loop", "idas", self.dae, grid[0],
-                                             list(grid[1:]), opts)
-        return self._cache[key]
-
-    def simulate(self, grid, inputs, rtol, atol):
-        """States on ``grid`` (array nx by len(grid)-1); ``inputs`` as LADDER_INPUTS."""
-        F = self.integrator(grid, rtol, atol)
-        same = all(inputs[k] == LADDER_INPUTS[k] for k in LADDER_INPUTS)
-        z0 = self.z0 if same else self.start(inputs)
-        return np.array(F(x0=self.x0, z0=z0, p=self._p(inputs))["xf"])
-
-    def final(self, xf):
-        """Final values by benchtwin path, for comparison."""
-        return final_states(xf[:, -1], self.n)
 
     def flowing(self, ref):
         """Paths of ``ref`` that coolant reaches: every state but the radiators carrying

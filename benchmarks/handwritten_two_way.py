@@ -75,9 +75,9 @@ Where it differs (mathematically the same system, arranged as written by hand)
 import casadi as ca
 import numpy as np
 
-from ladder import LADDER, LADDER_INPUTS, T0, branches_for, cooling_ladder, final_states
+from ladder import LADDER, LADDER_INPUTS, T0, branches_for, cooling_ladder
+from floor import LadderFloor
 
-from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
 
 G_N = 9.81     # m/s2, as the library's pipes and pumps
 EPS_Q = 1e-6   # m3/s, V_FLOW_SMALL: quadratic losses linear below it
@@ -112,7 +112,7 @@ def junction3(w1, T1, w2, T2, w3, T3):
     return ((wT2 + wT3) / (w2 + w3), (wT1 + wT3) / (w1 + w3), (wT1 + wT2) / (w1 + w2))
 
 
-class LadderTwoWayDAE:
+class LadderTwoWayDAE(LadderFloor):
     """The two-way cooling ladder with ``n`` branches as one CasADi DAE; integrators cached.
 
     Parameters
@@ -126,6 +126,8 @@ class LadderTwoWayDAE:
     nx, nz : int, numbers of states (2 n + 4) and algebraic unknowns (5 n + 1)
     x0, z0 : ndarray, start values (K; kg/s and K)
     """
+
+    integrator_name = "ladder2"
 
     def __init__(self, n):
         P, md = LADDER, LADDER["medium"]
@@ -202,47 +204,13 @@ class LadderTwoWayDAE:
         )
         # one evaluation of what the expressions above share (|r|, r^2, ...): 4 % faster
         ode, alg_all = ca.cse([ode, ca.vertcat(*alg)])
-        self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": alg_all}
-        self.nx, self.nz = x.numel(), z.numel()
-        self.x0 = np.full(self.nx, T0)
-        # start guess: the network (its n + 1 loop equations depend on the flows and the
-        # pump speed only) solved by Newton, every stream at T0, the start temperature
-        network = ca.Function("network", [s, p], [alg_all[:n + 1]])
-        self._network = ca.rootfinder("network", "newton", network, {
-            "linear_solver": LINEAR_SOLVER, "abstol": 1e-9, "max_iter": 100})
-        m_guess = 2e-3 * rho  # kg/s, 2 L/s, falling along the header
-        self._s_guess = np.linspace(m_guess, m_guess / n, n + 1)
-        self.z0 = self.start(LADDER_INPUTS)
-        self._cache = {}
+        self._set_dae(x, z, p, ode, alg_all)
+        self._header_flow_solver(s, p, alg_all[:n + 1])  # start: flows solved, streams at T0
 
     def start(self, inputs):
         """Algebraic start guess (``z``) for ``inputs``: header flows solved, streams at T0."""
-        flows = np.array(self._network(self._s_guess, self._p(inputs))).ravel()
+        flows = self._header_flows(inputs)
         return np.concatenate([flows, np.full(self.nz - flows.size, T0)])
-
-    @staticmethod
-    def _p(inputs):
-        return [inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]]
-
-    def integrator(self, grid, rtol, atol):
-        """IDAS over ``grid`` (s), cached by grid and tolerances."""
-        key = (tuple(grid), rtol, atol)
-        if key not in self._cache:
-            self._cache[key] = ca.integrator("ladder2", "idas", self.dae, grid[0], list(grid[1:]), {
-                "reltol": rtol, "abstol": atol, "max_num_steps": 100000,
-                "linear_solver": LINEAR_SOLVER, "calc_ic": True})
-        return self._cache[key]
-
-    def simulate(self, grid, inputs, rtol, atol):
-        """States on ``grid`` (array nx by len(grid)-1); ``inputs`` as LADDER_INPUTS."""
-        F = self.integrator(grid, rtol, atol)
-        same = all(inputs[k] == LADDER_INPUTS[k] for k in LADDER_INPUTS)
-        z0 = self.z0 if same else self.start(inputs)
-        return np.array(F(x0=self.x0, z0=z0, p=self._p(inputs))["xf"])
-
-    def final(self, xf):
-        """Final values by benchtwin path, for comparison."""
-        return final_states(xf[:, -1], self.n)
 
 
 def agreement(components=(47, 99, 299), rtols=(1e-8, 1e-6), t_end=600.0, n_out=61):

@@ -103,33 +103,13 @@ def ladder_case(components, repeats, with_scipy, one_way=False):
         print(f"ladder {components}: hand-written model failed: {t['handwritten_error']}")
     if one_way:
         # the one-way floor in loop form (header flows only): LadderDAE's equations,
-        # written the cheaper way; compared on every state
-        try:
-            hwl_build, hwl = clock(lambda: handwritten_loop.LadderLoopDAE(n))
-            hwl_build += clock(lambda: hwl.integrator(grid, RTOL, ATOL))[0]
-            t["handwritten_loop_build"] = hwl_build
-            t["handwritten_loop_simulate"] = median_time(
-                lambda: hwl.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL), repeats)
-            refl = hwl.final(hwl.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
-            t["diff_handwritten_loop_K"] = max(abs(res.final(k) - v) for k, v in refl.items())
-        except RuntimeError as exc:
-            t["handwritten_loop_error"] = str(exc).strip().splitlines()[-1][:200]
-            print(f"ladder {components}: hand-written loop-form model failed: "
-                  f"{t['handwritten_loop_error']}")
+        # written the cheaper way
+        _floor_case(t, "handwritten_loop", "loop-form", handwritten_loop.LadderLoopDAE,
+                    n, grid, repeats, res)
     else:
-        # the two-way floor: benchtwin's two-way equations by hand, compared on every state
-        try:
-            hw2_build, hw2 = clock(lambda: handwritten_two_way.LadderTwoWayDAE(n))
-            hw2_build += clock(lambda: hw2.integrator(grid, RTOL, ATOL))[0]
-            t["handwritten_two_way_build"] = hw2_build
-            t["handwritten_two_way_simulate"] = median_time(
-                lambda: hw2.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL), repeats)
-            ref2 = hw2.final(hw2.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
-            t["diff_handwritten_two_way_K"] = max(abs(res.final(k) - v) for k, v in ref2.items())
-        except RuntimeError as exc:
-            t["handwritten_two_way_error"] = str(exc).strip().splitlines()[-1][:200]
-            print(f"ladder {components}: hand-written two-way model failed: "
-                  f"{t['handwritten_two_way_error']}")
+        # the two-way floor: benchtwin's two-way equations by hand
+        _floor_case(t, "handwritten_two_way", "two-way", handwritten_two_way.LadderTwoWayDAE,
+                    n, grid, repeats, res)
     if with_scipy:
         try:
             k = 1 if components > 300 else max(1, repeats // 2)
@@ -145,6 +125,24 @@ def ladder_case(components, repeats, with_scipy, one_way=False):
     t.update(components=ladder.ladder_components(n), branches=n, states=csys.nx,
              algebraics=csys.nz, one_way=one_way)
     return t
+
+
+def _floor_case(t, key, label, make, n, grid, repeats, res):
+    """Time the hand-written floor ``make(n)`` into ``t`` (``key + "_build"``,
+    ``key + "_simulate"``) and its largest final-state difference to benchtwin's result
+    ``res`` over every state (``"diff_" + key + "_K"``); a failure is reported, not fatal."""
+    try:
+        build, floor = clock(lambda: make(n))
+        build += clock(lambda: floor.integrator(grid, RTOL, ATOL))[0]
+        t[key + "_build"] = build
+        t[key + "_simulate"] = median_time(
+            lambda: floor.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL), repeats)
+        ref = floor.final(floor.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
+        t["diff_" + key + "_K"] = max(abs(res.final(k) - v) for k, v in ref.items())
+    except RuntimeError as exc:
+        t[key + "_error"] = str(exc).strip().splitlines()[-1][:200]
+        print(f"ladder {ladder.ladder_components(n)}: hand-written {label} model failed: "
+              f"{t[key + '_error']}")
 
 
 def engine_case(n_cyl, repeats, compile_c=False):

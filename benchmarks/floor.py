@@ -1,0 +1,79 @@
+"""What the hand-written ladder floors share: IDAS over a grid, the inputs as parameters,
+final states by benchtwin path, and the header-flow start of the loop-form floors.
+
+Each floor writes its own equations (``handwritten.LadderDAE``,
+``handwritten_loop.LadderLoopDAE``, ``handwritten_two_way.LadderTwoWayDAE``); that
+they are written independently is what makes their agreement with benchtwin and with
+each other a check. Only the plumbing around the equations lives here.
+"""
+
+import casadi as ca
+import numpy as np
+
+from ladder import LADDER, LADDER_INPUTS, T0, final_states
+
+from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
+
+
+class LadderFloor:
+    """Base of a hand-written ladder: a subclass sets ``self.n``, ``self.dae`` (a CasADi
+    DAE dict with ``p = [heat (W), pump speed (rpm), air mass flow (kg/s)]``), ``self.x0``
+    and ``self.z0`` (the start for :data:`ladder.LADDER_INPUTS`), and may override
+    :meth:`start` for other inputs."""
+
+    #: name of the CasADi integrators (shows in IDAS's messages)
+    integrator_name = "ladder"
+
+    def integrator(self, grid, rtol, atol):
+        """IDAS over ``grid`` (s), cached by grid and tolerances; ``calc_ic`` makes the
+        algebraic start consistent."""
+        cache = self.__dict__.setdefault("_cache", {})
+        key = (tuple(grid), rtol, atol)
+        if key not in cache:
+            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
+                    "linear_solver": LINEAR_SOLVER, "calc_ic": True}
+            cache[key] = ca.integrator(self.integrator_name, "idas", self.dae, grid[0],
+                                       list(grid[1:]), opts)
+        return cache[key]
+
+    @staticmethod
+    def parameters(inputs):
+        """``p`` of the DAE for ``inputs`` (as :data:`ladder.LADDER_INPUTS`)."""
+        return [inputs["heat"], inputs["pump_speed"], inputs["air_mass_flow"]]
+
+    def start(self, inputs):
+        """Algebraic start guess for ``inputs``; the base keeps ``z0``."""
+        return self.z0
+
+    def simulate(self, grid, inputs, rtol, atol):
+        """States on ``grid`` (array nx by len(grid)-1); ``inputs`` as LADDER_INPUTS."""
+        same = all(inputs[k] == LADDER_INPUTS[k] for k in LADDER_INPUTS)
+        z0 = self.z0 if same else self.start(inputs)
+        F = self.integrator(grid, rtol, atol)
+        return np.array(F(x0=self.x0, z0=z0, p=self.parameters(inputs))["xf"])
+
+    def final(self, xf):
+        """Final values by benchtwin path, for comparison."""
+        return final_states(xf[:, -1], self.n)
+
+    def _set_dae(self, x, z, p, ode, alg):
+        """The DAE dict, its sizes, and every state starting at the ladder's T0."""
+        self.dae = {"x": x, "z": z, "p": p, "ode": ode, "alg": alg}
+        self.nx, self.nz = x.numel(), z.numel()
+        self.x0 = np.full(self.nx, T0)
+
+    # -- loop form: the n + 1 header flows are the hydraulic unknowns -------------------
+    def _header_flow_solver(self, s, p, loop_residuals):
+        """Newton on the loop equations ``loop_residuals`` (symbols ``s``, the header flows,
+        and ``p``: they depend on the flows and the pump speed only), started from a flow
+        falling linearly along the header; then ``z0`` for :data:`ladder.LADDER_INPUTS`."""
+        network = ca.Function("network", [s, p], [loop_residuals])
+        self._network = ca.rootfinder("network", "newton", network, {
+            "linear_solver": LINEAR_SOLVER, "abstol": 1e-9, "max_iter": 100})
+        m_guess = 2e-3 * LADDER["medium"].rho0  # kg/s, 2 L/s
+        self._s_guess = np.linspace(m_guess, m_guess / self.n, self.n + 1)
+        self.z0 = self.start(LADDER_INPUTS)
+
+    def _header_flows(self, inputs):
+        """The n + 1 header flows (kg/s) that solve the loop equations for ``inputs``."""
+        return np.array(self._network(self._s_guess, self.parameters(inputs))).ravel()
