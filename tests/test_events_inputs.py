@@ -118,6 +118,22 @@ def test_bad_inputs_are_named():
         bt.simulate(s, 1.0, inputs={"heat.Q": 1.0})
     with pytest.raises(InputError, match="increase strictly"):
         bt.Table([0.0, 2.0, 1.0], [1.0, 2.0, 3.0])
+    with pytest.raises(InputError, match="input 'heat.Q_flow' is nan"):
+        bt.simulate(s, 1.0, inputs={"heat.Q_flow": float("nan")})
+    with pytest.raises(InputError, match="input 'heat.Q_flow' must be a number"):
+        bt.simulate(s, 1.0, inputs={"heat.Q_flow": "hot"})
+
+
+def test_constant_inputs_of_any_numeric_type_are_the_same_run():
+    # a constant needs no table (its own signal class): ints, numpy scalars and 0-d arrays
+    # give the run a float gives; C dT/dt = Q - G (T - 300) settles at 300 + Q / G
+    s = heated_mass()
+    runs = [bt.simulate(s, 50.0, dt=5.0, inputs={"heat.Q_flow": q}, rtol=1e-10, atol=1e-10)
+            for q in (500.0, 500, np.float32(500.0), np.array(500.0))]
+    exact = 300.0 + 50.0 * (1 - np.exp(-runs[0].t / 10.0))
+    for res in runs:
+        assert np.max(np.abs(res["mass.T"] - exact)) < 1e-6
+        assert np.all(res["heat.Q_flow"] == 500.0)
 
 
 class FiniteEscape(Component):

@@ -65,3 +65,18 @@ def test_the_fast_structure_is_kept_where_it_converges(rebuilt):
         warnings.simplefilter("error", RebuildWarning)
         res = sim.simulate(GRID[-1], t=GRID, inputs=ladder.LADDER_INPUTS, rtol=1e-6, atol=1e-6)
     assert not res.stats["keep_potentials"]
+
+
+def test_build_can_ask_for_the_robust_structure_from_the_start():
+    import benchtwin as bt
+    n = ladder.branches_for(99)
+    fast, robust = bt.build(ladder.cooling_ladder(n)), \
+        bt.build(ladder.cooling_ladder(n), keep_potentials=True)
+    assert robust.sdae.stats["keep_potentials"] and not fast.sdae.stats["keep_potentials"]
+    # the same system: more algebraic unknowns (the node pressures), the same trajectories
+    assert robust.nz > fast.nz
+    a, b = (Simulator(c).simulate(GRID[-1], t=GRID, inputs=ladder.LADDER_INPUTS, rtol=RTOL,
+                                  atol=RTOL) for c in (fast, robust))
+    # at rtol 1e-10 the 99-component ladder runs either way; what separates the two is
+    # integration error (measured 2.5e-8 K)
+    assert np.max(np.abs(a["rad0.T"] - b["rad0.T"])) < 3e-7
