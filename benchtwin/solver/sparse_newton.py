@@ -38,17 +38,22 @@ class SparseNewton:
               accept=ACCEPT_RESIDUAL, max_stalls=5):
         """Return ``(z, max |alg|)``, or None where Newton cannot go on.
 
-        Steps are backtracked on the largest residual. Where no step lowers it, Newton
-        is either at the residual's rounding floor (below ``accept``: done) or at a
-        point whose Jacobian misleads it (a network of ``Q|Q|`` laws at zero flow):
-        there the shortest trial step is taken anyway, at most ``max_stalls`` times,
-        which moves it off that point (the rootfinder's full-step variant did the same
-        job).
+        Steps are backtracked on the residuals' 2-norm, each row scaled by its largest
+        Jacobian entry (times the unknown's nominal value) at the start: equations in
+        pascals and in cubic metres per second then weigh alike (on the largest
+        unscaled residual, Newton stalled at 12 Pa on a loop-form cooling circuit).
+        Where no step lowers it, Newton is either at the residual's rounding floor
+        (below ``accept``: done) or at a point whose Jacobian misleads it (a network of
+        ``Q|Q|`` laws at zero flow): there the shortest trial step is taken anyway, at
+        most ``max_stalls`` times, which moves it off that point (the rootfinder's
+        full-step variant did the same job). The residual returned is the largest
+        unscaled one.
         """
         g = lambda z: self._call(self.daeF, "alg", x, z, p_span).ravel()  # noqa: E731
         z = np.asarray(z0, dtype=float).copy()
         r = g(z)
         norm = np.max(np.abs(r)) if r.size else 0.0
+        row_scale = None
         stalls = 0
         for _ in range(max_iter):
             if not np.isfinite(norm):
@@ -56,29 +61,35 @@ class SparseNewton:
             if norm <= abstol:
                 break
             data = self._call(self.jacF, "jac_alg_z", x, z, p_span).ravel(order="F")
+            jac = csc_matrix((data, self.row, self.colind), shape=self.shape)
+            if row_scale is None:
+                size = abs(jac).multiply(self.scale[None, :]).max(axis=1).toarray().ravel()
+                row_scale = 1.0 / np.where(size > 0, size, 1.0)
+                merit = np.linalg.norm(row_scale * r)
             try:
-                lu = splu(csc_matrix((data, self.row, self.colind), shape=self.shape))
+                lu = splu(jac)
             except RuntimeError:  # singular at this point
                 return None
             step = lu.solve(-r)
             if not np.all(np.isfinite(step)):
                 return None
             lam = 1.0
-            while True:  # backtracking on the largest residual
+            while True:  # backtracking on the scaled residual
                 z_new = z + lam * step
                 r_new = g(z_new)
-                n_new = np.max(np.abs(r_new))
-                if np.isfinite(n_new) and n_new < norm:
+                m_new = np.linalg.norm(row_scale * r_new)
+                if np.isfinite(m_new) and m_new < merit:
                     break
                 lam *= 0.5
                 if lam < 1e-5:
                     break
-            if not (np.isfinite(n_new) and n_new < norm):
+            n_new = np.max(np.abs(r_new))
+            if not (np.isfinite(m_new) and m_new < merit):
                 stalls += 1
                 if norm < accept or stalls > max_stalls or not np.isfinite(n_new):
                     return z, float(norm)
             small_step = np.max(np.abs(lam * step) / self.scale) <= steptol
-            z, r, norm = z_new, r_new, n_new
+            z, r, norm, merit = z_new, r_new, n_new, m_new
             if small_step:
                 break
         return z, float(norm)

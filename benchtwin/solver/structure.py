@@ -29,6 +29,7 @@ from .blt import Block, blt
 from .dulmage_mendelsohn import dulmage_mendelsohn
 from .flatten import FlatEquation
 from .incidence import incidence
+from .linear_elimination import eliminate_linear_only
 from .matching import maximum_matching
 from .network import check_references
 
@@ -84,6 +85,13 @@ class StructuredDAE:
     unknowns: list = field(default_factory=list)  # what ``blocks`` index: der(x), then the rest
     z_init: list = field(default_factory=list)  # start guess of each z in x, z, p, u, t
 
+
+#: eliminate the potentials only constant-coefficient linear equations use, which turns
+#: a network's node pressures into loop equations (see :mod:`.linear_elimination`).
+#: Cooling ladder, alternating runs: 5-17 % faster to simulate at 99-2,999 components
+#: (z 805 -> 576 one-way, 1,172 -> 903 two-way at 999), and two-way ladders run at rtol
+#: 1e-10 without the keep_potentials rebuild
+ELIMINATE_LINEAR = True
 
 #: largest algebraic loop solved symbolically when it is linear with parameter coefficients
 MAX_LINEAR_BLOCK = 6
@@ -157,23 +165,30 @@ def structure(flat, merge_common=None, keep_potentials=False):
         res_vec = _vec(res)
 
     remaining = [v for h, v in decls.items() if h not in aliases]
-    # one sparsity pattern of the residuals on every derivative and variable symbol
-    # serves the derivatives used, the incidence on the unknowns and that on the states
-    # (three passes over the residuals before)
-    candidates = _derivative_candidates(remaining)
-    pattern = _Pattern(res_vec, candidates + remaining)
-    der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
-                                     if k < len(candidates)])
+    pattern, der_decls, states, algebraic, unknowns, rows, matching = \
+        _match(res_vec, remaining)
 
-    # -- matching with states known: unknowns are der(states) and algebraics
-    state_h = {d.of.h for d in der_decls}
-    states = [v for v in remaining if v.h in state_h]
-    algebraic = [v for v in remaining if v.h not in state_h]
-    unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
-    first = {d.of.h: d for d in der_decls if d.order == 1}  # der(x) declarations by x
-    rows = pattern.rows([(first.get(v.h) or lookup(derivative_symbol(v))).h for v in states]
-                        + [v.h for v in algebraic])
-    matching = maximum_matching(rows, len(unknowns))
+    # -- potentials only constant-coefficient linear equations use (a network's node
+    # pressures): eliminated by row operations, which leaves loop equations. Only in a
+    # well-posed index-1 system, so that a diagnosis names the equations as written.
+    linear_syms, linear_exprs = [], []
+    if ELIMINATE_LINEAR and not keep_potentials and len(matching) == len(res) == len(unknowns):
+        candidates_lin = [v for v in algebraic if v.der_sym is None and _is_potential(v.sym)]
+        columns = {len(states) + k for k, v in enumerate(algebraic)
+                   if v.der_sym is None and _is_potential(v.sym)}
+        reduced = eliminate_linear_only(
+            equations, res_vec, candidates_lin,
+            rows_using=[i for i, r in enumerate(rows) if not columns.isdisjoint(r)])
+        if reduced[2]:
+            linear_h = {sym.element_hash() for sym in reduced[2]}
+            kept = [v for v in remaining if v.h not in linear_h]
+            again = _match(reduced[1], kept)
+            if len(again[6]) == reduced[1].numel() == len(again[4]):
+                equations, res_vec, linear_syms, linear_exprs = reduced
+                res = ca.vertsplit(res_vec)
+                remaining = kept
+                pattern, der_decls, states, algebraic, unknowns, rows, matching = again
+    stats["linear_eliminated"] = len(linear_syms)
     if len(matching) < len(res) or len(res) != len(unknowns):
         # a perfect matching here implies one with der(x) counted as x, so the
         # well-posedness check (and its diagnosis) only runs when this one fails
@@ -287,10 +302,21 @@ def structure(flat, merge_common=None, keep_potentials=False):
     if solved_syms:
         old_syms.append(solved_vec)
         new_exprs.append(solved_def)
+    if linear_syms:
+        # eliminated by row operations: in the remaining unknowns, then their solutions
+        linear_vec = _vec(linear_syms)
+        linear_def = _vec(linear_exprs)
+        if solved_syms:
+            linear_def = ca.substitute(linear_def, solved_vec, solved_def)
     if alias_sub is not None:
+        canon = alias_sub[1]
+        if linear_syms:
+            canon = ca.substitute(canon, linear_vec, linear_def)
         old_syms.append(alias_sub[0])
-        new_exprs.append(ca.substitute(alias_sub[1], solved_vec, solved_def)
-                         if solved_syms else alias_sub[1])
+        new_exprs.append(ca.substitute(canon, solved_vec, solved_def) if solved_syms else canon)
+    if linear_syms:
+        old_syms.append(linear_vec)
+        new_exprs.append(linear_def)
 
     def express(exprs):
         return ca.substitute(exprs, old_syms, new_exprs) if old_syms else exprs
@@ -660,6 +686,28 @@ class _Pattern:
             r.sort()
             out.append(r)
         return out
+
+
+def _match(res_vec, remaining):
+    """Pattern, derivatives used, states, algebraic variables, unknowns (der(states)
+    then algebraics), incidence rows and a maximum matching of the residuals
+    ``res_vec`` on the variables ``remaining``."""
+    # one sparsity pattern of the residuals on every derivative and variable symbol
+    # serves the derivatives used, the incidence on the unknowns and that on the states
+    candidates = _derivative_candidates(remaining)
+    pattern = _Pattern(res_vec, candidates + remaining)
+    der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
+                                     if k < len(candidates)])
+    # matching with states known: unknowns are der(states) and algebraics
+    state_h = {d.of.h for d in der_decls}
+    states = [v for v in remaining if v.h in state_h]
+    algebraic = [v for v in remaining if v.h not in state_h]
+    unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
+    first = {d.of.h: d for d in der_decls if d.order == 1}  # der(x) declarations by x
+    rows = pattern.rows([(first.get(v.h) or lookup(derivative_symbol(v))).h for v in states]
+                        + [v.h for v in algebraic])
+    return pattern, der_decls, states, algebraic, unknowns, rows, \
+        maximum_matching(rows, len(unknowns))
 
 
 def _check_well_posed(equations, variables, der_decls, flat):
