@@ -77,3 +77,23 @@ def test_where_newton_cannot_start_the_rootfinder_takes_over():
     a, b = res["body.a"][0], res["body.b"][0]
     assert a + 2 * b == pytest.approx(5.0, rel=1e-12) and a * b == pytest.approx(2.0, rel=1e-9)
     assert res["body.x"][-1] == pytest.approx(a * (1.0 - np.exp(-1.0)), rel=1e-6)
+
+
+def test_a_worse_fallback_does_not_replace_newtons_point(monkeypatch):
+    # Newton stopping at its rounding floor just above ACCEPT_RESIDUAL (2e-9 Pa on the loop
+    # equations of a 10,000-component network) hands over to the rootfinder; where that
+    # ends further from a solution, Newton's point is kept
+    from benchtwin.solver import initialize
+    from benchtwin.solver.nonlinear import NonlinearSolver
+    csys = build(cooling_loop.build())
+    inputs = {"heat": 40000.0, "pump_speed": 2500.0, "air_mass_flow": 1.0}
+    good = bt.simulate(csys, 1.0, dt=1.0, inputs=inputs).init
+    z_good = np.array([good.solved[p] for p in csys.info.z_paths])
+    monkeypatch.setattr(SparseNewton, "solve", lambda self, z, x, p, **kw: (z_good, 2e-9))
+    monkeypatch.setattr(NonlinearSolver, "solve",
+                        lambda self, z, q: (np.zeros_like(z), 1e-3, "rootfinder"))
+    z0, report = initialize.consistent_initial(
+        csys, csys.info.x_start + 1e-9, csys.info.z_start, csys.info.p_values,
+        np.array([inputs[k] for k in csys.info.u_paths]), 0.0)
+    assert report.method == "newton" and report.residual == 2e-9
+    assert np.array_equal(z0, z_good)
