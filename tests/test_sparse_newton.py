@@ -89,7 +89,11 @@ def test_a_worse_fallback_does_not_replace_newtons_point(monkeypatch):
     inputs = {"heat": 40000.0, "pump_speed": 2500.0, "air_mass_flow": 1.0}
     good = bt.simulate(csys, 1.0, dt=1.0, inputs=inputs).init
     z_good = np.array([good.solved[p] for p in csys.info.z_paths])
-    monkeypatch.setattr(SparseNewton, "solve", lambda self, z, x, p, **kw: (z_good, 2e-9))
+    def stuck_above_acceptance(self, z, x, p, **kw):
+        self.scaled_residual = 1e-6  # not at a rounding floor either
+        return z_good, 2e-9
+
+    monkeypatch.setattr(SparseNewton, "solve", stuck_above_acceptance)
     monkeypatch.setattr(NonlinearSolver, "solve",
                         lambda self, z, q: (np.zeros_like(z), 1e-3, "rootfinder"))
     z0, report = initialize.consistent_initial(

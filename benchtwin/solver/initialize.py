@@ -8,7 +8,7 @@ import numpy as np
 from ..components.variables import time
 from ..errors import InitializationError
 from .nonlinear import NonlinearSolver
-from .sparse_newton import ACCEPT_RESIDUAL, SparseNewton
+from .sparse_newton import ACCEPT_RESIDUAL, ACCEPT_SCALED_RESIDUAL, SparseNewton
 
 
 @dataclass
@@ -83,7 +83,8 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     fast = _sparse_newton(csys)
     solved = fast.solve(z_guess, np.asarray(x0, dtype=float),
                         np.concatenate([p, u0, u0, [t0, 1.0]])) if fast else None
-    if solved is not None and solved[1] < ACCEPT_RESIDUAL:
+    if solved is not None and (solved[1] < ACCEPT_RESIDUAL
+                               or fast.scaled_residual < ACCEPT_SCALED_RESIDUAL):
         (z0, res), method = solved, "newton"
     else:  # the rootfinder with its line-search variants and least squares
         q = np.concatenate([x0, p, u0, [t0]])

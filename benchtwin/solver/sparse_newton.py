@@ -16,6 +16,12 @@ from .buffers import call_into_numpy
 
 #: largest residual (in the equations' own units) at which a solution is taken
 ACCEPT_RESIDUAL = 1e-9
+#: or largest residual scaled by its row (each divided by its row's largest Jacobian entry
+#: times the unknown's nominal value, so: the change of an unknown, in nominal values, it
+#: stands for): the rounding floor of equations summing large terms (the loop equations
+#: of a 10,000-component network: 2e-9 Pa, 7e-12 scaled), far below any integrator
+#: tolerance; a Newton that fails stops orders above it (12 Pa, 1e-3 scaled)
+ACCEPT_SCALED_RESIDUAL = 1e-10
 
 
 class SparseNewton:
@@ -49,6 +55,7 @@ class SparseNewton:
         full-step variant did the same job). The residual returned is the largest
         unscaled one.
         """
+        self.scaled_residual = np.inf  # of the point returned: see ACCEPT_SCALED_RESIDUAL
         g = lambda z: self._call(self.daeF, "alg", x, z, p_span).ravel()  # noqa: E731
         z = np.asarray(z0, dtype=float).copy()
         r = g(z)
@@ -87,9 +94,14 @@ class SparseNewton:
             if not (np.isfinite(m_new) and m_new < merit):
                 stalls += 1
                 if norm < accept or stalls > max_stalls or not np.isfinite(n_new):
+                    self.scaled_residual = float(np.max(np.abs(row_scale * r)))
                     return z, float(norm)
             small_step = np.max(np.abs(lam * step) / self.scale) <= steptol
             z, r, norm, merit = z_new, r_new, n_new, m_new
             if small_step:
                 break
+        if row_scale is not None:
+            self.scaled_residual = float(np.max(np.abs(row_scale * r)))
+        elif norm <= abstol:
+            self.scaled_residual = 0.0
         return z, float(norm)
