@@ -8,7 +8,10 @@ The passes, in order:
    every derivative order counted as its variable; a failure names the
    over- and under-determined sets (Dulmage-Mendelsohn);
 4. matching with states known; where it fails the system has index > 1 and
-   Pantelides' algorithm with dummy derivatives reduces it;
+   Pantelides' algorithm with dummy derivatives reduces it; where it succeeds,
+   the potentials only constant-coefficient linear equations use (a network's
+   node pressures) are eliminated by row operations, leaving loop equations
+   (:mod:`.linear_elimination`), and the matching is redone;
 5. BLT ordering; scalar blocks linear in their unknown with a
    parameter-only coefficient are solved symbolically (``der(T)`` of a
    volume, a flow from a balance), the rest stays as algebraic equations;
