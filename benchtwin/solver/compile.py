@@ -15,6 +15,7 @@ import numpy as np
 
 from ..components.variables import time
 from ..errors import InputError, ParameterRangeError
+from .sx import column as _vec
 
 
 @dataclass
@@ -354,7 +355,3 @@ def _integrator(solver, dae, grid, opts, prebuilt):
             if "cache" not in str(exc):
                 raise
     return ca.integrator("span", solver, dae, 0.0, list(grid[1:]), opts)
-
-
-def _vec(items):
-    return ca.vertcat(*items) if len(items) else ca.SX(0, 1)

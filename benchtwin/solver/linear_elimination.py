@@ -27,6 +27,7 @@ import casadi as ca
 import numpy as np
 
 from .flatten import FlatEquation
+from .sx import column, constant_entries
 
 #: a pivot must be at least this fraction of the largest coefficient of its row
 PIVOT_THRESHOLD = 0.1
@@ -52,18 +53,11 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
     syms = ca.vertcat(*[u.sym for u in unknowns])
     n_rows, n_cols = res_vec.numel(), syms.numel()
     subset = np.arange(n_rows) if rows_using is None else np.asarray(sorted(rows_using), int)
-    jac = ca.jacobian(res_vec[subset.tolist()], syms)
-    rows_of, cols_of = jac.sparsity().get_triplet()
-    rows_of = subset[np.asarray(rows_of, dtype=int)] if len(rows_of) else np.zeros(0, int)
-    coefficients = jac.nonzeros()
+    rows_of, cols_of, constant, value = constant_entries(
+        ca.jacobian(res_vec[subset.tolist()], syms))
+    rows_of = subset[rows_of]
     linear_row = np.ones(n_rows, dtype=bool)
-    value = np.zeros(len(coefficients))
-    for k, c in enumerate(coefficients):
-        if c.is_constant():
-            value[k] = float(c)
-        else:
-            linear_row[rows_of[k]] = False
-    rows_of, cols_of = np.asarray(rows_of), np.asarray(cols_of)
+    linear_row[rows_of[~constant]] = False
     # a column qualifies when every row using it is linear with constant coefficients
     in_nonlinear = np.zeros(n_cols, dtype=bool)
     in_nonlinear[cols_of[~linear_row[rows_of]]] = True
@@ -178,8 +172,7 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
             e = FlatEquation(combined[r], e.origin,
                              (e.label + ", " if e.label else "") + "combined", e.kind)
         kept.append(e)
-    new_vec = ca.vertcat(*[e.residual for e in kept]) if kept else ca.SX(0, 1)
-    return kept, new_vec, eliminated, full
+    return kept, column([e.residual for e in kept]), eliminated, full
 
 
 def _times(row_dicts, syms, n_cols):

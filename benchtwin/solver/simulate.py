@@ -19,6 +19,7 @@ from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import make_signals
 from .results import Result
+from .sx import constant_entries
 
 
 #: how far (a fraction of its nominal value) a bounded variable may pass its bound before
@@ -262,8 +263,9 @@ class Simulator:
         compiled system; None without bounds. Returns ``(bounds, (a_x, a_z, offset), lo,
         hi, computed, excess, values)``: the first bounds hold for ``a_x x + a_z z +
         offset`` (sparse matrices and a column; lower and upper limits with slack ``lo``,
-        ``hi``, columns); the ``computed`` rest for output expressions, whose excess summed over the points
-        (``excess``) and values and excess at each point (``values``) are mapped Functions."""
+        ``hi``, columns); the ``computed`` rest for output expressions, whose excess
+        summed over the points (``excess``) and values and excess at each point
+        (``values``) are mapped Functions."""
         cache = self.c.__dict__.setdefault("_bounds_maps", {})
         if n not in cache:
             cache[n] = self._make_bounds_check(n)
@@ -452,20 +454,17 @@ def _constant_linear(exprs, x, z, ins):
 
     y, xz = ca.vertcat(*exprs), ca.vertcat(x, z)
     everything = ca.vertcat(*[ca.vec(v) for v in ins])
-    zeros = ca.DM.zeros(everything.shape)
     jac = ca.jacobian(y, xz)
     base = ca.substitute(y, xz, ca.DM.zeros(xz.shape))
     # a row whose coefficients or remainder depend on anything is not constant-linear
+    rows, cols, constant, values = constant_entries(jac)
     varying = np.zeros(len(exprs), dtype=bool)
     varying[ca.jacobian_sparsity(base, everything).get_triplet()[0]] = True
-    if jac.nnz():
-        rows = np.array(jac.sparsity().get_triplet()[0], dtype=int)
-        coefficients = ca.vertcat(*jac.nonzeros())
-        varying[rows[ca.jacobian_sparsity(coefficients, everything).get_triplet()[0]]] = True
+    varying[rows[~constant]] = True
     keep = np.flatnonzero(~varying)
-    a = sp.csr_matrix(ca.evalf(ca.substitute(jac, everything, zeros)).sparse())[keep]
-    offset = np.array(ca.evalf(ca.substitute(base, everything, zeros))).ravel()[keep]
-    return ~varying, a[:, :x.numel()], a[:, x.numel():], offset[:, None]
+    a = sp.csr_matrix((values, (rows, cols)), shape=jac.shape)[keep]
+    offset = np.array(ca.evalf(ca.substitute(base, everything, ca.DM.zeros(everything.shape))))
+    return ~varying, a[:, :x.numel()], a[:, x.numel():], offset.ravel()[keep][:, None]
 
 
 def _distinct_bounds(bounds, exprs):

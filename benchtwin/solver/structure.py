@@ -34,6 +34,7 @@ from .flatten import FlatEquation
 from .incidence import incidence
 from .linear_elimination import eliminate_linear_only
 from .matching import maximum_matching
+from .sx import column as _vec
 from .network import check_references
 
 
@@ -91,9 +92,9 @@ class StructuredDAE:
 
 #: eliminate the potentials only constant-coefficient linear equations use, which turns
 #: a network's node pressures into loop equations (see :mod:`.linear_elimination`).
-#: Cooling ladder, alternating runs: 5-17 % faster to simulate at 99-2,999 components
-#: (z 805 -> 576 one-way, 1,172 -> 903 two-way at 999), and two-way ladders run at rtol
-#: 1e-10 without the keep_potentials rebuild
+#: Cooling ladder, alternating runs: 9-13 % faster to simulate at 47-999 components (one
+#: case 8 % slower, more steps; z 805 -> 576 one-way, 1,172 -> 903 two-way at 999), and
+#: two-way ladders run at rtol 1e-10 without the keep_potentials rebuild
 ELIMINATE_LINEAR = True
 
 #: largest algebraic loop solved symbolically when it is linear with parameter coefficients
@@ -118,8 +119,9 @@ def structure(flat, merge_common=None, keep_potentials=False):
     another potential's solution would be substituted into as an algebraic unknown
     (:data:`POTENTIAL_FILL`): slower (10-30 % on the cooling ladder at rtol 1e-6), but a
     potential is then never a long sum of differences, whose rounding can swamp the
-    pressure drop that drives a nearly starved branch. The simulator rebuilds with it
-    where an integration fails (see :meth:`Simulator.simulate`).
+    pressure drop that drives a nearly starved branch; the potentials are then not
+    eliminated into loop equations either (:data:`ELIMINATE_LINEAR`). The simulator
+    rebuilds with it where an integration fails (see :meth:`Simulator.simulate`).
 
     ``merge_common`` merges common subexpressions of the final DAE: every
     residual evaluation gets cheaper (30 % on the four-cylinder engine, whose
@@ -176,11 +178,11 @@ def structure(flat, merge_common=None, keep_potentials=False):
     # well-posed index-1 system, so that a diagnosis names the equations as written.
     linear_syms, linear_exprs = [], []
     if ELIMINATE_LINEAR and not keep_potentials and len(matching) == len(res) == len(unknowns):
-        candidates_lin = [v for v in algebraic if v.der_sym is None and _is_potential(v.sym)]
-        columns = {len(states) + k for k, v in enumerate(algebraic)
-                   if v.der_sym is None and _is_potential(v.sym)}
+        lin = [(len(states) + k, v) for k, v in enumerate(algebraic)
+               if v.der_sym is None and _declares_potential(v)]
+        columns = {j for j, _ in lin}
         reduced = eliminate_linear_only(
-            equations, res_vec, candidates_lin,
+            equations, res_vec, [v for _, v in lin],
             rows_using=[i for i, r in enumerate(rows) if not columns.isdisjoint(r)])
         if reduced[2]:
             linear_h = {sym.element_hash() for sym in reduced[2]}
@@ -229,7 +231,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         pattern.rows([s.h for s in states])
     potentials = None
     if keep_potentials:
-        potentials = [False] * len(states) + [_is_potential(v.sym) for v in algebraic] \
+        potentials = [False] * len(states) + [_declares_potential(v) for v in algebraic] \
             if not dummies else [_is_potential(u) for u in unknowns]
     derivative_rows = {i for i, j in matching.items() if j < len(states)}
     fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
@@ -627,19 +629,19 @@ def _solve_block(b, res, unknowns, param_h, pivots):
     return None
 
 
-def _vec(items):
-    return ca.vertcat(*items) if items else ca.SX(0, 1)
-
-
 def _only_parameters(expr, param_hashes):
     if expr.is_constant():
         return True
     return all(s.element_hash() in param_hashes for s in ca.symvar(expr))
 
 
+def _declares_potential(decl):
+    """Is ``decl`` a port's potential (a pressure, a temperature, a signal's value)?"""
+    return getattr(decl, "port", None) is not None and not decl.is_flow and not decl.is_stream
+
+
 def _is_potential(sym):
-    d = lookup(sym)
-    return getattr(d, "port", None) is not None and not d.is_flow and not d.is_stream
+    return _declares_potential(lookup(sym))
 
 
 def _is_stream(sym):
