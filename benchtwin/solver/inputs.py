@@ -63,7 +63,8 @@ class Table:
 
 
 class Signal:
-    """Uniform view of one input: value at a time, value before it, breakpoints."""
+    """Uniform view of one input given as a :class:`Table` or a callable: value at a
+    time, value before it, breakpoints (a number is a :class:`ConstantSignal`)."""
 
     def __init__(self, path, spec, grid):
         self.path = path
@@ -80,9 +81,6 @@ class Signal:
                 raise InputError(f"input '{path}': the callable failed at t: {exc}") from exc
             self.table = Table(ts, vals, "linear")
             self.linear = True
-        else:
-            raise InputError(f"input '{path}' must be a number, a Table or a callable, "
-                             f"got {type(spec).__name__}")
 
     def at(self, t):
         return self.table(t)
@@ -118,15 +116,14 @@ class ConstantSignal:
 
 
 def _signal(path, spec, grid):
-    if isinstance(spec, (int, float, np.number)) and not isinstance(spec, bool):
-        return ConstantSignal(path, float(spec))
     if isinstance(spec, Table) or callable(spec):
         return Signal(path, spec, grid)
     try:
-        return ConstantSignal(path, float(spec))  # a 0-d array, a numpy scalar
+        value = float(spec)  # a number, a numpy scalar, a 0-d array
     except (TypeError, ValueError):
         raise InputError(f"input '{path}' must be a number, a Table or a callable, "
                          f"got {type(spec).__name__}") from None
+    return ConstantSignal(path, value)
 
 
 def make_signals(paths, specs, defaults, grid):
