@@ -27,7 +27,7 @@ def test_newton_converges_quadratically_to_the_root():
     z = ca.SX.sym("z", 2)
     # a coupled pair with the root (2, 3): z0^2 = 4, z0 z1 = 6
     newton = SparseNewton(*_functions(ca.vertcat(z[0] ** 2 - 4, z[0] * z[1] - 6), z), [1, 1])
-    sol, res = newton.solve(np.array([1.0, 1.0]), np.zeros(0), np.zeros(0))
+    sol, res, _ = newton.solve(np.array([1.0, 1.0]), np.zeros(0), np.zeros(0))
     assert res < 1e-12
     assert np.allclose(sol, [2.0, 3.0], rtol=1e-14)
 
@@ -90,8 +90,7 @@ def test_a_worse_fallback_does_not_replace_newtons_point(monkeypatch):
     good = bt.simulate(csys, 1.0, dt=1.0, inputs=inputs).init
     z_good = np.array([good.solved[p] for p in csys.info.z_paths])
     def stuck_above_acceptance(self, z, x, p, **kw):
-        self.scaled_residual = 1e-6  # not at a rounding floor either
-        return z_good, 2e-9
+        return z_good, 2e-9, 1e-6  # not at a rounding floor either (scaled)
 
     monkeypatch.setattr(SparseNewton, "solve", stuck_above_acceptance)
     monkeypatch.setattr(NonlinearSolver, "solve",

@@ -84,15 +84,15 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     solved = fast.solve(z_guess, np.asarray(x0, dtype=float),
                         np.concatenate([p, u0, u0, [t0, 1.0]])) if fast else None
     if solved is not None and (solved[1] < ACCEPT_RESIDUAL
-                               or fast.scaled_residual < ACCEPT_SCALED_RESIDUAL):
-        (z0, res), method = solved, "newton"
+                               or solved[2] < ACCEPT_SCALED_RESIDUAL):
+        z0, res, method = solved[0], solved[1], "newton"
     else:  # the rootfinder with its line-search variants and least squares
         q = np.concatenate([x0, p, u0, [t0]])
         z0, res, method = algebraic_solver(csys).solve(z_guess, q)
         if solved is not None and not res <= solved[1]:
             # Newton got closer (its rounding floor, 2e-9 Pa on the loop equations of a
             # 10,000-component network, is above ACCEPT_RESIDUAL): keep its point
-            (z0, res), method = solved, "newton"
+            z0, res, method = solved[0], solved[1], "newton"
     report.solved = dict(zip(s.z_paths, map(float, z0)))
     report.residual, report.method = res, method
     if not res < tol:

@@ -42,7 +42,8 @@ class SparseNewton:
 
     def solve(self, z0, x, p_span, max_iter=60, abstol=1e-12, steptol=1e-14,
               accept=ACCEPT_RESIDUAL, max_stalls=5):
-        """Return ``(z, max |alg|)``, or None where Newton cannot go on.
+        """Return ``(z, max |alg|, max scaled |alg|)``, or None where Newton cannot go on
+        (the scaled residual: see :data:`ACCEPT_SCALED_RESIDUAL`).
 
         Steps are backtracked on the residuals' 2-norm, each row scaled by its largest
         Jacobian entry (times the unknown's nominal value) at the start: equations in
@@ -52,15 +53,19 @@ class SparseNewton:
         (below ``accept``: done) or at a point whose Jacobian misleads it (a network of
         ``Q|Q|`` laws at zero flow): there the shortest trial step is taken anyway, at
         most ``max_stalls`` times, which moves it off that point (the rootfinder's
-        full-step variant did the same job). The residual returned is the largest
-        unscaled one.
+        full-step variant did the same job).
         """
-        self.scaled_residual = np.inf  # of the point returned: see ACCEPT_SCALED_RESIDUAL
         g = lambda z: self._call(self.daeF, "alg", x, z, p_span).ravel()  # noqa: E731
         z = np.asarray(z0, dtype=float).copy()
         r = g(z)
         norm = np.max(np.abs(r)) if r.size else 0.0
         row_scale = None
+
+        def result(z, r, norm):
+            scaled = float(np.max(np.abs(row_scale * r))) if row_scale is not None else \
+                (0.0 if norm <= abstol else np.inf)
+            return z, float(norm), scaled
+
         stalls = 0
         for _ in range(max_iter):
             if not np.isfinite(norm):
@@ -94,14 +99,9 @@ class SparseNewton:
             if not (np.isfinite(m_new) and m_new < merit):
                 stalls += 1
                 if norm < accept or stalls > max_stalls or not np.isfinite(n_new):
-                    self.scaled_residual = float(np.max(np.abs(row_scale * r)))
-                    return z, float(norm)
+                    return result(z, r, norm)
             small_step = np.max(np.abs(lam * step) / self.scale) <= steptol
             z, r, norm, merit = z_new, r_new, n_new, m_new
             if small_step:
                 break
-        if row_scale is not None:
-            self.scaled_residual = float(np.max(np.abs(row_scale * r)))
-        elif norm <= abstol:
-            self.scaled_residual = 0.0
-        return z, float(norm)
+        return result(z, r, norm)
