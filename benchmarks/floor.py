@@ -15,6 +15,30 @@ from ladder import LADDER, LADDER_INPUTS, T0, final_states
 from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
 
 
+def ladder_states(n):
+    """The state symbols of a ladder with ``n`` branches, in :func:`ladder.final_states`'
+    order: ``(x, T_block, T_j, T_seg, T_rad, T_byp, T_rp)`` (K)."""
+    T_block, T_j, T_byp, T_rp = (ca.SX.sym(k) for k in ("T_block", "T_j", "T_byp", "T_rp"))
+    T_seg, T_rad = ca.SX.sym("T_seg", n), ca.SX.sym("T_rad", n)
+    return ca.vertcat(T_block, T_j, T_seg, T_rad, T_byp, T_rp), \
+        T_block, T_j, T_seg, T_rad, T_byp, T_rp
+
+
+def radiator_heat(r, T_in, m_air, rd, cp, eps_m, cp_air):
+    """Heat (W) the radiators take from coolant flows ``r`` (kg/s) entering at ``T_in`` (K)
+    into air at the ladder's T0: effectiveness-NTU of the unmixed cross-flow, both
+    capacity rates regularized as ``cp sqrt(m^2 + eps_m^2)`` (the library's radiator;
+    ``rd`` its parameters, ``cp_air`` the air's heat capacity where ``rd`` has none).
+    The two loop-form floors share it; LadderDAE writes its own, so that the loop floor's
+    agreement with it stays a check."""
+    C_c = cp * ca.sqrt(r * r + eps_m ** 2)
+    C_a = rd.get("cp_air", cp_air) * ca.sqrt(m_air * m_air + eps_m ** 2)
+    C_min, C_max = ca.fmin(C_c, C_a), ca.fmax(C_c, C_a)
+    NTU, Cr = rd["UA"] / C_min, C_min / C_max
+    eff = -ca.expm1(NTU ** 0.22 / Cr * ca.expm1(-Cr * NTU ** 0.78))
+    return eff * C_min * (T_in - T0)                  # air enters at T0
+
+
 class LadderFloor:
     """Base of a hand-written ladder: a subclass sets ``self.n``, ``self.dae`` (a CasADi
     DAE dict with ``p = [heat (W), pump speed (rpm), air mass flow (kg/s)]``), ``self.x0``

@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ladder import ENGINE, LADDER, T0, engine_diagram
-from floor import LadderFloor
+from floor import LadderFloor, ladder_states
 
 from benchtwin.library.engine.cylinder_diagram import piecewise_linear
 from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
@@ -56,9 +56,7 @@ class LadderDAE(LadderFloor):
         P, md = LADDER, LADDER["medium"]
         rho, cp = md.rho0, md.cp
         self.n = n
-        T_block, T_j, T_byp, T_rp = (ca.SX.sym(k) for k in ("T_block", "T_j", "T_byp", "T_rp"))
-        T_seg, T_rad = ca.SX.sym("T_seg", n), ca.SX.sym("T_rad", n)
-        x = ca.vertcat(T_block, T_j, T_seg, T_rad, T_byp, T_rp)
+        x, T_block, T_j, T_seg, T_rad, T_byp, T_rp = ladder_states(n)
         m, b, p_in = ca.SX.sym("m"), ca.SX.sym("b"), ca.SX.sym("p_in")
         s_rest, q_rest = ca.SX.sym("s", n - 1), ca.SX.sym("q", n - 1)  # header flows 1..n-1
         r = ca.SX.sym("r", n)                                          # branch flows

@@ -80,7 +80,7 @@ import casadi as ca
 import numpy as np
 
 from ladder import LADDER, LADDER_INPUTS, T0, branches_for
-from floor import LadderFloor
+from floor import LadderFloor, ladder_states, radiator_heat
 
 
 G_N = 9.81       # m/s2, as the library's pipes and pumps
@@ -120,9 +120,7 @@ class LadderLoopDAE(LadderFloor):
         rho, cp = md.rho0, md.cp
         pu, jk, sg, rd = P["pump"], P["jacket"], P["seg"], P["rad"]
         self.n = n
-        T_block, T_j, T_byp, T_rp = (ca.SX.sym(k) for k in ("T_block", "T_j", "T_byp", "T_rp"))
-        T_seg, T_rad = ca.SX.sym("T_seg", n), ca.SX.sym("T_rad", n)
-        x = ca.vertcat(T_block, T_j, T_seg, T_rad, T_byp, T_rp)
+        x, T_block, T_j, T_seg, T_rad, T_byp, T_rp = ladder_states(n)
         # algebraic unknowns: s[i] the flow into supply node i (kg/s; s_0 the pump's, s_n
         # the bypass's, s_i also the flow out of return node i), H[i] the enthalpy flow out
         # of return node i towards the pump (kg K/s)
@@ -151,12 +149,7 @@ class LadderLoopDAE(LadderFloor):
         ]
         # -- energy balances (h = cp (T - T_ref); flows positive: upwind is the inflow side)
         T_sup = T_seg[-1]
-        C_c = cp * ca.sqrt(r * r + EPS_M ** 2)
-        C_a = rd.get("cp_air", CP_AIR) * ca.sqrt(m_air * m_air + EPS_M ** 2)
-        C_min, C_max = ca.fmin(C_c, C_a), ca.fmax(C_c, C_a)
-        NTU, Cr = rd["UA"] / C_min, C_min / C_max
-        eff = -ca.expm1(NTU ** 0.22 / Cr * ca.expm1(-Cr * NTU ** 0.78))
-        Q_rad = eff * C_min * (T_sup - T0)               # air enters at T0
+        Q_rad = radiator_heat(r, T_sup, m_air, rd, cp, EPS_M, CP_AIR)
         Q_wall = jk["UA"] * (T_block - T_j)
         T_seg_in = ca.vertcat(T_j, T_seg[:-1])
         ode = ca.vertcat(

@@ -76,7 +76,7 @@ import casadi as ca
 import numpy as np
 
 from ladder import LADDER, LADDER_INPUTS, T0, branches_for, cooling_ladder
-from floor import LadderFloor
+from floor import LadderFloor, ladder_states, radiator_heat
 
 
 G_N = 9.81     # m/s2, as the library's pipes and pumps
@@ -134,9 +134,7 @@ class LadderTwoWayDAE(LadderFloor):
         rho, cp = md.rho0, md.cp
         pu, jk, sg, rd = P["pump"], P["jacket"], P["seg"], P["rad"]
         self.n = n
-        T_block, T_j, T_byp, T_rp = (ca.SX.sym(k) for k in ("T_block", "T_j", "T_byp", "T_rp"))
-        T_seg, T_rad = ca.SX.sym("T_seg", n), ca.SX.sym("T_rad", n)
-        x = ca.vertcat(T_block, T_j, T_seg, T_rad, T_byp, T_rp)
+        x, T_block, T_j, T_seg, T_rad, T_byp, T_rp = ladder_states(n)
         # algebraic unknowns (kg/s; K): the flow into supply node i (s_0 the pump's, s_n the
         # bypass's) and what each header junction i sends on: F[i] into sup_(i+1) (or the
         # bypass) outwards, B[i] back into sup_i, RF[i] into ret_i towards the pump, RB[i]
@@ -185,12 +183,7 @@ class LadderTwoWayDAE(LadderFloor):
         rf, rb = smooth_max0_pair(r, EPS_M)
         byf, byb = smooth_max0_pair(b, EPS_M)
         T_rad_in = mean2(rf, A_rad, rb, B_rad)
-        C_c = cp * ca.sqrt(r * r + EPS_M ** 2)
-        C_a = rd.get("cp_air", CP_AIR) * ca.sqrt(m_air * m_air + EPS_M ** 2)
-        C_min, C_max = ca.fmin(C_c, C_a), ca.fmax(C_c, C_a)
-        NTU, Cr = rd["UA"] / C_min, C_min / C_max
-        eff = -ca.expm1(NTU ** 0.22 / Cr * ca.expm1(-Cr * NTU ** 0.78))
-        Q_rad = eff * C_min * (T_rad_in - T0)            # air enters at T0
+        Q_rad = radiator_heat(r, T_rad_in, m_air, rd, cp, EPS_M, CP_AIR)
         Q_wall = jk["UA"] * (T_block - T_j)
         T_seg_a = ca.vertcat(T_j, T_seg[:-1])
         T_seg_b = ca.vertcat(T_seg[1:], B_all[0])
