@@ -26,10 +26,20 @@ from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # no
 RTOL = 1e-8
 
 
+#: Pa: the rounding floor of the loop and node equations, sums of 1.5e5 Pa terms (an ulp
+#: 3e-11 Pa); Newton is asked for less and stops there (1.3e-11 Pa measured)
+ROUNDING_FLOOR = 1e-10
+
+
 def _solve(residual, z_guess, abstol):
-    """Algebraic unknowns by Newton on ``residual(z)`` (a CasADi Function of z alone)."""
-    rf = ca.rootfinder("z", "newton", residual, {"abstol": abstol, "max_iter": 50})
-    return np.array(rf(z_guess)).ravel()
+    """Algebraic unknowns by Newton on ``residual(z)`` (a CasADi Function of z alone), to
+    ``abstol`` or as far as rounding lets it (then within :data:`ROUNDING_FLOOR`)."""
+    rf = ca.rootfinder("z", "newton", residual,
+                       {"abstol": abstol, "max_iter": 50, "error_on_fail": False})
+    z = np.array(rf(z_guess)).ravel()
+    left = np.max(np.abs(np.array(residual(z)).ravel()))
+    assert left < max(abstol, ROUNDING_FLOOR), left
+    return z
 
 
 def test_right_hand_sides_agree_at_random_states_with_starved_branches():

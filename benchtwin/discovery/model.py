@@ -208,7 +208,7 @@ class Trajectory:
             if not tau or tau[-1] < 1.0 - 1e-12:
                 tau.append(1.0)
             F = self._integrator(np.concatenate([[0.0], tau]))
-            args = {"x0": x, "p": ca.vertcat(p, ua, ua, ta, tb - ta)}
+            args = {"x0": x, "p": c.span_parameters(p, ua, ua, ta, tb - ta)}
             if c.nz:
                 args["z0"] = z
             sol = F(**args)

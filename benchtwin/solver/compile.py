@@ -112,6 +112,22 @@ def _owner_label(decl):
     return getattr(decl.owner, "label", "?")
 
 
+#: evaluate the DAE's parameter-only subexpressions (``rho g dz``, ``rho V cp``, ...) once
+#: per run instead of at every residual call: CasADi's ``extract_parametric`` turns them
+#: into inputs of ``span_dae`` (:meth:`CompiledSystem.span_parameters` fills them)
+HOIST_PARAMETERS = True
+
+
+def _hoist_parameters(exprs, p):
+    """``(exprs', (d_symbols, d_expressions))``: ``exprs`` with every subexpression that
+    depends on parameters ``p`` alone (and is more than one parameter) replaced by a new
+    symbol; ``d_expressions`` give those symbols' values in terms of ``p``."""
+    if p.numel() == 0:
+        return exprs, (ca.SX(0, 1), ca.SX(0, 1))
+    new, symbols, values = ca.extract_parametric(exprs, p)
+    return new, (_vec(symbols), _vec(values))
+
+
 #: sparse linear solver inside IDAS/CVODES Newton steps (CasADi plugin name). CasADi's
 #: own sparse QR orders columns (AMD) before factorizing; its "csparse" LU keeps the
 #: natural order, and on a 1,000-component network the factors fill to 15x the
@@ -167,10 +183,33 @@ class CompiledSystem:
         u0, u1 = ca.SX.sym("u0", self.nu), ca.SX.sym("u1", self.nu)
         u_tau = u0 + tau * (u1 - u0)
         ode, alg = self.dae(self.x, self.z, self.p, u_tau, t0 + tau * dt)
+        d_sym = d_val = ca.SX(0, 1)
+        if HOIST_PARAMETERS:
+            (ode, alg), (d_sym, d_val) = _hoist_parameters([ode, alg], self.p)
+        #: p -> the DAE's parameter-only subexpressions, computed once per run
+        self.derived = ca.Function("derived", [self.p], [d_val], ["p"], ["d"])
         # CasADi's oracle layout for integrators: inputs t, x, z, p, u; outputs ode, alg, quad, zero
         self.span_dae = ca.Function(
-            "span_dae", [tau, self.x, self.z, ca.vertcat(self.p, u0, u1, t0, dt), ca.SX(0, 1)],
+            "span_dae", [tau, self.x, self.z, ca.vertcat(self.p, d_sym, u0, u1, t0, dt),
+                         ca.SX(0, 1)],
             [dt * ode, alg, ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
+
+    def span_parameters(self, p, u_a, u_b, t0, span):
+        """The ``p`` input of ``span_dae`` and its integrators: ``[p, derived(p), u_a,
+        u_b, t0, span]`` (parameters, their hoisted subexpressions, the inputs at both
+        ends of the span, its start in s and its length in s). Numbers give a numpy
+        vector; CasADi symbols (``MX``) a symbolic one, so sensitivities pass through."""
+        if isinstance(p, (ca.MX, ca.SX)):
+            return ca.vertcat(p, self.derived(p), u_a, u_b, t0, span)
+        d = np.asarray(self.derived(p), dtype=float).ravel() if self.nd else np.zeros(0)
+        return np.concatenate([np.asarray(p, dtype=float).ravel(), d,
+                               np.asarray(u_a, dtype=float).ravel(),
+                               np.asarray(u_b, dtype=float).ravel(), [t0, span]])
+
+    @property
+    def nd(self):
+        """Number of hoisted parameter subexpressions (see :data:`HOIST_PARAMETERS`)."""
+        return self.derived.numel_out(0)
 
     def compile_c(self, directory=None, flags=("-O1",), compiler=None):
         """Generate C code for the DAE and its Jacobian, compile it, and integrate with it.
@@ -228,7 +267,7 @@ class CompiledSystem:
         return _t.perf_counter() - tic
 
     # -- pickling: Functions travel, symbolic model objects do not --------------
-    _FUNCTIONS = ("dae", "out", "events", "span_dae", "z_init")
+    _FUNCTIONS = ("dae", "out", "events", "span_dae", "z_init", "derived")
 
     def __getstate__(self):
         state = {k: getattr(self, k) for k in self._FUNCTIONS}

@@ -82,7 +82,7 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     z_guess = np.array(csys.z_init(x0, z_guess, p, u0, t0)).ravel()
     fast = _sparse_newton(csys)
     solved = fast.solve(z_guess, np.asarray(x0, dtype=float),
-                        np.concatenate([p, u0, u0, [t0, 1.0]])) if fast else None
+                        csys.span_parameters(p, u0, u0, t0, 1.0)) if fast else None
     if solved is not None and (solved[1] < ACCEPT_RESIDUAL
                                or solved[2] < ACCEPT_SCALED_RESIDUAL):
         z0, res, method = solved[0], solved[1], "newton"

@@ -321,7 +321,7 @@ class Simulator:
         tau = (pts - t0) / span
         ms = max_step / span if max_step else None
         F = self.c.integrator(tau, rtol, atol, solver, ms, self._method)
-        args = {"x0": x, "p": np.concatenate([p, ua, ub, [t0, span]])}
+        args = {"x0": x, "p": self.c.span_parameters(p, ua, ub, t0, span)}
         if self.c.nz:
             args["z0"] = z
         outputs = ("xf", "zf") if self.c.nz else ("xf",)

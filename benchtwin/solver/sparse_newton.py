@@ -27,7 +27,7 @@ ACCEPT_SCALED_RESIDUAL = 1e-10
 class SparseNewton:
     """Solve ``alg(x, z, p, u, t) = 0`` for ``z`` with the functions ``daeF`` and ``jacF``
     (inputs ``t, x, z, p, u`` of the span DAE: normalized time, states, algebraics,
-    ``[p, u_a, u_b, t0, span]`` and nothing)."""
+    ``CompiledSystem.span_parameters`` and nothing)."""
 
     def __init__(self, daeF, jacF, nominal):
         self.daeF, self.jacF = daeF, jacF
