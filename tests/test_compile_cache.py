@@ -4,6 +4,7 @@ import sys
 
 import numpy as np
 
+import benchtwin.solver.compile as compile_module
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
 from benchtwin.solver.initialize import _sparse_newton
 
@@ -25,13 +26,17 @@ def _run(csys, t_end, **kw):
     return res.to_dataframe().values
 
 
-def test_second_grid_reuses_the_jacobian_and_matches_a_fresh_system():
+def test_second_grid_reuses_the_jacobian_and_matches_a_fresh_system(monkeypatch):
+    handed = []
+    made = compile_module._integrator
+    monkeypatch.setattr(compile_module, "_integrator",
+                        lambda *a: handed.append(a[-1]) or made(*a))
     csys = _system()
     _run(csys, 600.0, t=GRID_A)
     jac = csys._prebuilt()["jacF"]
     again = _run(csys, 300.0, dt=2.0)            # another grid: a new integrator
-    assert len(csys._integrators) >= 2
-    assert csys._prebuilt()["jacF"] is jac      # built once, handed to both
+    assert len(handed) >= 2
+    assert all(h["jacF"] is jac for h in handed)  # built once, handed to every integrator
     # the handed-over Jacobian is the one IDAS would have built: same numbers, bit for bit
     fresh = _system()
     _sparse_newton(fresh)                        # initialization as in csys (its own Newton)

@@ -312,13 +312,15 @@ class CompiledSystem:
         return "idas" if self.nz else "cvodes"
 
     def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None,
-                   calc_ic=True):
+                   calc_ic=True, init_xdot=None):
         """Integrator over normalized ``grid`` (tau from 0 to 1), cached.
 
         ``method`` 'bdf' (default; stiff systems, Newton with the sparse Jacobian) or
         'adams' (CVODES only: Adams-Moulton with fixed-point iteration, no Jacobian; for
         non-stiff ODEs such as a crank-angle-resolved engine). ``calc_ic=False``: IDAS
-        takes the algebraic start values as they are (already consistent)."""
+        takes the algebraic start values as they are (already consistent).
+        ``init_xdot``: IDAS's start derivatives (d x / d tau), with ``calc_ic=False``
+        for a start already consistent; an integrator made for them is not cached."""
         solver = solver or self.solver
         method = method or "bdf"
         if method not in ("bdf", "adams"):
@@ -332,7 +334,7 @@ class CompiledSystem:
         # as floats cost more than a small integration
         key = (solver, np.round(np.asarray(grid, dtype=float), 12).tobytes(), rtol, atol,
                max_step, method, calc_ic)
-        f = self._integrators.get(key)
+        f = self._integrators.get(key) if init_xdot is None else None
         if f is None:
             opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
                     "linear_solver": LINEAR_SOLVER}
@@ -343,6 +345,8 @@ class CompiledSystem:
                             nonlinear_solver_iteration="functional")
             if solver == "idas":
                 opts["calc_ic"] = bool(calc_ic)
+                if init_xdot is not None:
+                    opts["init_xdot"] = [float(v) for v in init_xdot]
                 # atol is in the units of the states; an algebraic unknown's is atol times
                 # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
                 # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
@@ -350,7 +354,8 @@ class CompiledSystem:
                 opts["abstolv"] = list(self._abstol(atol))
                 del opts["abstol"]
             f = _integrator(solver, self.span_dae, grid, opts, self._prebuilt())
-            self._integrators[key] = f
+            if init_xdot is None:
+                self._integrators[key] = f
         return f
 
     def _prebuilt(self):
