@@ -337,9 +337,9 @@ class Simulator:
         try:
             sol = None
             if xdot is not None:
-                F = self.c.integrator(tau, rtol, atol, solver, ms, self._method,
-                                      calc_ic=False, init_xdot=xdot)
                 try:
+                    F = self.c.integrator(tau, rtol, atol, solver, ms, self._method,
+                                          calc_ic=False, init_xdot=xdot)
                     sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
                 except RuntimeError:
                     sol = None  # as before: IDAS's consistency pass, then the run
