@@ -15,6 +15,7 @@ import numpy as np
 
 from ..components.variables import time
 from ..errors import InputError, ParameterRangeError
+from .buffers import call_into_numpy
 from .sx import column as _vec
 
 
@@ -201,7 +202,7 @@ class CompiledSystem:
         vector; CasADi symbols (``MX``) a symbolic one, so sensitivities pass through."""
         if isinstance(p, (ca.MX, ca.SX)):
             return ca.vertcat(p, self.derived(p), u_a, u_b, t0, span)
-        d = np.asarray(self.derived(p), dtype=float).ravel() if self.nd else np.zeros(0)
+        d = call_into_numpy(self.derived, {"p": p}, ["d"])[0]["d"].ravel() if self.nd else np.zeros(0)
         return np.concatenate([np.asarray(p, dtype=float).ravel(), d,
                                np.asarray(u_a, dtype=float).ravel(),
                                np.asarray(u_b, dtype=float).ravel(), [t0, span]])

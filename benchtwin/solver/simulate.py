@@ -373,7 +373,8 @@ class Simulator:
     def _start_derivatives(self, x, z, p_span):
         """d x / d tau at the span start (``span_dae``'s ode at tau = 0), or None if not
         finite."""
-        xdot = np.asarray(self.c.span_dae(0.0, x, z, p_span, np.zeros(0))[0], dtype=float).ravel()
+        args = {"t": np.zeros(1), "x": x, "z": z, "p": p_span, "u": np.zeros(0)}
+        xdot = call_into_numpy(self.c.span_dae, args, ["ode"])[0]["ode"].ravel()
         return xdot if np.all(np.isfinite(xdot)) else None
 
     def _quasi_static(self, pts, z, p, ua, ub, atol):
