@@ -1,11 +1,12 @@
-"""What the integrators are handed: hoisted parameter expressions and the solved start.
+"""What the integrators are handed: hoisted parameter expressions, and the time scale of
+IDAS's consistency pass.
 
 * Expressions of parameters alone (``rho V cp``, ``rho g dz``) are computed once per run
   (``CompiledSystem.derived``) instead of at every residual call: the run must be the
   same number for number, also with new parameter values (the hoisted values follow them).
-* Where initialization has solved the algebraic equations, IDAS starts from that point and
-  the state derivatives it gives, without its own consistency pass: the same trajectory,
-  fewer residual calls; if that integrator fails, the run falls back to the pass.
+* IDAS's consistency pass scales its fictitious step by the first time a solution is
+  asked for; given the first output time (not the span's end, CasADi's default) it
+  converges in a few residual calls where it took a hundred: the same trajectory.
 """
 
 import importlib
@@ -23,7 +24,6 @@ finally:
     sys.path.remove("benchmarks")
 
 compile_module = importlib.import_module("benchtwin.solver.compile")
-simulate_module = importlib.import_module("benchtwin.solver.simulate")
 
 GRID = np.linspace(0.0, 600.0, 31)
 
@@ -61,29 +61,21 @@ def test_hoisted_values_follow_new_parameters():
     assert not np.array_equal(d0, d1)  # rho V cp of rad0 moved with V
 
 
-def test_start_from_the_solved_point_saves_residual_calls(monkeypatch):
+def test_consistency_pass_on_the_first_output_time_saves_residual_calls(monkeypatch):
     c = _system(12)
-    started, s_started = _run(c)
-    monkeypatch.setattr(simulate_module, "START_DERIVATIVES", False)
-    passed, s_passed = _run(c)
-    # IDAS's consistency pass, at a start already consistent to rounding, spends residual
-    # calls for nothing (230 -> 128 a run at 47 components)
-    assert s_started["nfevals"] < s_passed["nfevals"]
+    scaled, s_scaled = _run(c)
+    monkeypatch.setattr(compile_module, "consistency_pass_scale", lambda grid: {})
+    c._integrators.clear()
+    default, s_default = _run(c)
+    # at a start consistent to rounding, the pass on the span's scale spends residual
+    # calls for nothing (230 -> 132 a run at 47 components); same steps otherwise
+    assert s_scaled["nfevals"] + 30 < s_default["nfevals"]
+    assert abs(s_scaled["nsteps"] - s_default["nsteps"]) <= 0.1 * s_default["nsteps"]
     for path in c.info.x_paths:  # K; both runs hold rtol 1e-6 of 300 K per step
-        assert abs(started.final(path) - passed.final(path)) < 1e-4, path
+        assert abs(scaled.final(path) - default.final(path)) < 1e-4, path
 
 
-def test_a_failing_start_falls_back_to_the_consistency_pass(monkeypatch):
-    c = _system(12, one_way=True)
-    made = c.integrator
-
-    def refuse_start(*args, init_xdot=None, **kw):
-        if init_xdot is not None:
-            raise RuntimeError("IDASolve returned IDA_CONV_FAIL (injected)")
-        return made(*args, **kw)
-
-    monkeypatch.setattr(c, "integrator", refuse_start)
-    fallen, _ = _run(c)
-    monkeypatch.setattr(simulate_module, "START_DERIVATIVES", False)
-    passed, _ = _run(c)
-    assert np.array_equal(fallen.to_dataframe().values, passed.to_dataframe().values)
+def test_consistency_pass_scale_is_the_first_output_time():
+    assert compile_module.consistency_pass_scale(np.linspace(0.0, 1.0, 61)) == \
+        {"first_time": pytest.approx(1.0 / 60.0)}
+    assert compile_module.consistency_pass_scale(np.array([0.0])) == {}

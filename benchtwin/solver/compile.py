@@ -313,15 +313,13 @@ class CompiledSystem:
         return "idas" if self.nz else "cvodes"
 
     def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None,
-                   calc_ic=True, init_xdot=None):
+                   calc_ic=True):
         """Integrator over normalized ``grid`` (tau from 0 to 1), cached.
 
         ``method`` 'bdf' (default; stiff systems, Newton with the sparse Jacobian) or
         'adams' (CVODES only: Adams-Moulton with fixed-point iteration, no Jacobian; for
         non-stiff ODEs such as a crank-angle-resolved engine). ``calc_ic=False``: IDAS
-        takes the algebraic start values as they are (already consistent).
-        ``init_xdot``: IDAS's start derivatives (d x / d tau), with ``calc_ic=False``
-        for a start already consistent; an integrator made for them is not cached."""
+        takes the algebraic start values as they are (already consistent)."""
         solver = solver or self.solver
         method = method or "bdf"
         if method not in ("bdf", "adams"):
@@ -335,7 +333,7 @@ class CompiledSystem:
         # as floats cost more than a small integration
         key = (solver, np.round(np.asarray(grid, dtype=float), 12).tobytes(), rtol, atol,
                max_step, method, calc_ic)
-        f = self._integrators.get(key) if init_xdot is None else None
+        f = self._integrators.get(key)
         if f is None:
             opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
                     "linear_solver": LINEAR_SOLVER}
@@ -346,8 +344,7 @@ class CompiledSystem:
                             nonlinear_solver_iteration="functional")
             if solver == "idas":
                 opts["calc_ic"] = bool(calc_ic)
-                if init_xdot is not None:
-                    opts["init_xdot"] = [float(v) for v in init_xdot]
+                opts.update(consistency_pass_scale(grid))
                 # atol is in the units of the states; an algebraic unknown's is atol times
                 # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
                 # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
@@ -355,8 +352,7 @@ class CompiledSystem:
                 opts["abstolv"] = list(self._abstol(atol))
                 del opts["abstol"]
             f = _integrator(solver, self.span_dae, grid, opts, self._prebuilt())
-            if init_xdot is None:
-                self._integrators[key] = f
+            self._integrators[key] = f
         return f
 
     def _prebuilt(self):
@@ -387,6 +383,21 @@ class CompiledSystem:
         nominal = np.abs(np.asarray(self.info.z_nominal, dtype=float))
         nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
         return np.concatenate([np.full(self.nx, float(atol)), float(atol) * nominal])
+
+
+def consistency_pass_scale(grid):
+    """IDAS option ``first_time``: the first output time of ``grid`` (normalized time).
+
+    IDAS's consistency pass (``calc_ic``) takes the first time a solution is asked for
+    as the scale of its fictitious step; CasADi passes the end of the whole grid unless
+    told. With the span's end (tau = 1) the pass iterated 40-100 residual calls at a
+    start already consistent to rounding (230 of a 47-component ladder's run, 541 at
+    2,999 components); with the first output time, 3-5. ``{}`` for a grid without one.
+    """
+    grid = np.asarray(grid, dtype=float)
+    if len(grid) < 2 or not grid[1] > grid[0]:
+        return {}
+    return {"first_time": float(grid[1])}
 
 
 def _integrator(solver, dae, grid, opts, prebuilt):

@@ -28,13 +28,6 @@ from .sx import constant_entries
 BOUND_SLACK = 1e-4
 
 
-#: where initialization has solved the algebraic equations, start IDAS from them and
-#: from the state derivatives they give, instead of its own consistency pass (which, at
-#: a start already consistent to rounding, can spend 100 residual calls in its line
-#: search: 230 -> 128 a run of the 47-component two-way ladder)
-START_DERIVATIVES = True
-
-
 class Simulator:
     """Simulate a compiled system many times without rebuilding it.
 
@@ -327,35 +320,23 @@ class Simulator:
         t0, span = pts[0], pts[-1] - pts[0]
         tau = (pts - t0) / span
         ms = max_step / span if max_step else None
+        F = self.c.integrator(tau, rtol, atol, solver, ms, self._method)
         args = {"x0": x, "p": self.c.span_parameters(p, ua, ub, t0, span)}
         if self.c.nz:
             args["z0"] = z
         outputs = ("xf", "zf") if self.c.nz else ("xf",)
-        xdot = None
-        if z_solved and self.c.nz and START_DERIVATIVES and (solver or self.c.solver) == "idas":
-            xdot = self._start_derivatives(x, z, args["p"])
         try:
-            sol = None
-            if xdot is not None:
-                try:
-                    F = self.c.integrator(tau, rtol, atol, solver, ms, self._method,
-                                          calc_ic=False, init_xdot=xdot)
-                    sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
-                except RuntimeError:
-                    sol = None  # as before: IDAS's consistency pass, then the run
-            if sol is None:
-                F = self.c.integrator(tau, rtol, atol, solver, ms, self._method)
-                try:
-                    sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
-                except RuntimeError as exc:
-                    if not (z_solved and "IDACalcIC" in str(exc)):
-                        raise
-                    # IDAS's own consistency pass can fail where z already solves the
-                    # equations to their rounding (tight tolerances on a large network,
-                    # its line search finds no smaller residual): start from z as it is
-                    F = self.c.integrator(tau, rtol, atol, solver, ms,
-                                          self._method, calc_ic=False)
-                    sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
+            try:
+                sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
+            except RuntimeError as exc:
+                if not (z_solved and "IDACalcIC" in str(exc)):
+                    raise
+                # IDAS's own consistency pass can fail where z already solves the
+                # equations to their rounding (tight tolerances on a large network, its
+                # line search finds no smaller residual): start from z as it is
+                F = self.c.integrator(tau, rtol, atol, solver, ms,
+                                      self._method, calc_ic=False)
+                sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
             raise SimulationError(
@@ -369,13 +350,6 @@ class Simulator:
             raise SimulationError(f"the solution became NaN or infinite near t = {pts[0]:.6g} s",
                                   hint="check parameters and start values")
         return xs, zs
-
-    def _start_derivatives(self, x, z, p_span):
-        """d x / d tau at the span start (``span_dae``'s ode at tau = 0), or None if not
-        finite."""
-        args = {"t": np.zeros(1), "x": x, "z": z, "p": p_span, "u": np.zeros(0)}
-        xdot = call_into_numpy(self.c.span_dae, args, ["ode"])[0]["ode"].ravel()
-        return xdot if np.all(np.isfinite(xdot)) else None
 
     def _quasi_static(self, pts, z, p, ua, ub, atol):
         """A system without states: its algebraic equations solved at each point."""
