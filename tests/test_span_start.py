@@ -5,8 +5,9 @@ IDAS's consistency pass.
   (``CompiledSystem.derived``) instead of at every residual call: the run must be the
   same number for number, also with new parameter values (the hoisted values follow them).
 * IDAS's consistency pass scales its fictitious step by the first time a solution is
-  asked for; given the first output time (not the span's end, CasADi's default) it
-  converges in a few residual calls where it took a hundred: the same trajectory.
+  asked for; given a millionth of the span (not the span's end, CasADi's default) it
+  converges in a few residual calls where it took a hundred: the same trajectory, and
+  the same steps on any output grid.
 """
 
 import importlib
@@ -61,7 +62,7 @@ def test_hoisted_values_follow_new_parameters():
     assert not np.array_equal(d0, d1)  # rho V cp of rad0 moved with V
 
 
-def test_consistency_pass_on_the_first_output_time_saves_residual_calls(monkeypatch):
+def test_consistency_pass_on_a_small_time_scale_saves_residual_calls(monkeypatch):
     c = _system(12)
     scaled, s_scaled = _run(c)
     monkeypatch.setattr(compile_module, "consistency_pass_scale", lambda grid: {})
@@ -75,7 +76,21 @@ def test_consistency_pass_on_the_first_output_time_saves_residual_calls(monkeypa
         assert abs(scaled.final(path) - default.final(path)) < 1e-4, path
 
 
-def test_consistency_pass_scale_is_the_first_output_time():
+def test_consistency_pass_scale_is_small_on_every_grid():
+    limit = compile_module.CONSISTENCY_PASS_TIME
     assert compile_module.consistency_pass_scale(np.linspace(0.0, 1.0, 61)) == \
-        {"first_time": pytest.approx(1.0 / 60.0)}
+        {"first_time": limit}
+    assert compile_module.consistency_pass_scale(np.array([0.0, 1e-6, 1.0])) == \
+        {"first_time": 1e-6}                    # an earlier first output is kept
     assert compile_module.consistency_pass_scale(np.array([0.0])) == {}
+
+
+def test_the_output_grid_no_longer_changes_the_run():
+    """With the pass on the span's scale, a run asking only for its end point spent 50
+    residual calls more than one with 61 points; now both take the same steps."""
+    c = _system(12)
+    counts = []
+    for t in (np.array([0.0, 600.0]), np.linspace(0.0, 600.0, 7), GRID):
+        Simulator(c).simulate(600.0, t=t, inputs=ladder.LADDER_INPUTS, rtol=1e-6, atol=1e-6)
+        counts.append((c.last_integrator_stats["nsteps"], c.last_integrator_stats["nfevals"]))
+    assert len(set(counts)) == 1, counts

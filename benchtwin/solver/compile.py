@@ -385,19 +385,26 @@ class CompiledSystem:
         return np.concatenate([np.full(self.nx, float(atol)), float(atol) * nominal])
 
 
-def consistency_pass_scale(grid):
-    """IDAS option ``first_time``: the first output time of ``grid`` (normalized time).
+#: largest time (a fraction of the span, normalized time) IDAS's consistency pass takes
+#: as the first requested output (see :func:`consistency_pass_scale`)
+CONSISTENCY_PASS_TIME = 1e-3
 
-    IDAS's consistency pass (``calc_ic``) takes the first time a solution is asked for
-    as the scale of its fictitious step; CasADi passes the end of the whole grid unless
-    told. With the span's end (tau = 1) the pass iterated 40-100 residual calls at a
-    start already consistent to rounding (230 of a 47-component ladder's run, 541 at
-    2,999 components); with the first output time, 3-5. ``{}`` for a grid without one.
+
+def consistency_pass_scale(grid):
+    """IDAS option ``first_time`` for an integrator over normalized ``grid``: the first
+    output time, at most :data:`CONSISTENCY_PASS_TIME`.
+
+    IDAS's consistency pass (``calc_ic``) takes its fictitious step as a thousandth of
+    the first time a solution is asked for, and CasADi passes the end of the whole span
+    unless told. On that step the pass iterated 40-100 residual calls at a start already
+    consistent to rounding (230 of a 47-component ladder's run, 541 at 2,999 components,
+    50 more with a single output point); with a millionth of the span it takes 3-4, the
+    same on every output grid tried, and IDAS then takes the same steps.
     """
     grid = np.asarray(grid, dtype=float)
     if len(grid) < 2 or not grid[1] > grid[0]:
         return {}
-    return {"first_time": float(grid[1])}
+    return {"first_time": min(float(grid[1] - grid[0]), CONSISTENCY_PASS_TIME)}
 
 
 def _integrator(solver, dae, grid, opts, prebuilt):
