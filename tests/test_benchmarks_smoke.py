@@ -133,3 +133,19 @@ def test_one_way_ladder_integrates_at_rtol_1e_10():
     assert ref["jacket.T"] - ladder.T0 > 5.0
     worst = max(abs(res.final(k) - ref[k]) for k in ref)
     assert worst < 1e-5, worst
+
+
+def test_side_by_side_tool_sets_each_value_and_restores_the_constant():
+    import importlib
+
+    import ab
+    structure_module = importlib.import_module("benchtwin.solver.structure")
+    before = structure_module.MAX_FILL
+    rows = ab.compare("benchtwin.solver.structure.MAX_FILL", [4, 1], components=47,
+                      repeats=1)
+    assert structure_module.MAX_FILL == before
+    (_, t4, _, d4, nz4), (_, t1, _, d1, nz1) = rows
+    assert t4 > 0 and t1 > 0 and d4 == 0.0
+    # each system was built with its value: a fill cap of 1 keeps more unknowns algebraic
+    assert nz1 > nz4
+    assert d1 < 1e-3  # K: the same physics, integrated at rtol 1e-6

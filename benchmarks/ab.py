@@ -1,0 +1,109 @@
+"""Side by side: the ladder's simulation with a module constant of benchtwin at two values.
+
+    python benchmarks/ab.py MODULE.CONSTANT A B [--components 999] [--one-way]
+                            [--repeats 7] [--rtol 1e-6]
+
+e.g. ``python benchmarks/ab.py benchtwin.solver.compile.HOIST_PARAMETERS True False``.
+
+The ladder is built (and its integrators made) once per value, then simulated in
+alternating order, so slow drifts of a noisy machine hit both alike; it prints the median
+of each, their ratio, IDAS's steps and residual calls, and the largest final-state
+difference between the two (K). This is how RESULTS.md measures the percentage a single
+change makes. A constant read only while building (structure's, compile's) takes effect
+because each system is built with its value set; one read at run time (for each
+integrator) too, as each system's runs set it again.
+"""
+
+import argparse
+import ast
+import importlib
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ladder  # noqa: E402
+
+from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # noqa: E402
+
+T_END, N_OUT = 600.0, 61
+
+
+def _target(path):
+    """(module, name) of a dotted ``module.CONSTANT`` path."""
+    module_path, _, name = path.rpartition(".")
+    module = importlib.import_module(module_path)
+    if not hasattr(module, name):
+        raise SystemExit(f"{module_path} has no attribute {name!r}")
+    return module, name
+
+
+def _value(text):
+    """A Python literal (True, 4, 1e-3, 'qr'), else the text itself."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
+def compare(path, values, components=999, one_way=False, repeats=7, rtol=1e-6):
+    """Per value: ``(value, median simulate time in s, (IDAS steps, residual calls), largest
+    final-state difference to the first value's run in K, algebraic unknowns)``."""
+    module, name = _target(path)
+    original = getattr(module, name)
+    n = ladder.branches_for(components)
+    grid = np.linspace(0.0, T_END, N_OUT)
+    runs = []
+    try:
+        for v in values:
+            setattr(module, name, v)
+            c = CompiledSystem(structure(flatten(ladder.cooling_ladder(
+                n, allow_flow_reversal=not one_way))))
+            sim = Simulator(c)
+            runs.append((v, c, sim, sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS,
+                                                 rtol=rtol, atol=rtol)))
+        times = [[] for _ in values]
+        counters = [None] * len(values)
+        for _ in range(repeats):
+            for k, (v, c, sim, _) in enumerate(runs):
+                setattr(module, name, v)
+                t0 = time.perf_counter()
+                sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
+                times[k].append(time.perf_counter() - t0)
+                st = c.last_integrator_stats
+                counters[k] = (st["nsteps"], st["nfevals"])
+    finally:
+        setattr(module, name, original)
+    first = runs[0][3]
+    diff = [max(abs(r.final(p) - first.final(p)) for p in runs[0][1].info.x_paths)
+            for _, _, _, r in runs]
+    return [(v, statistics.median(t), cnt, d, c.nz)
+            for (v, c, _, _), t, cnt, d in zip(runs, times, counters, diff)]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("constant", help="dotted path, e.g. benchtwin.solver.structure.MAX_FILL")
+    ap.add_argument("values", nargs="+", help="two or more values (Python literals)")
+    ap.add_argument("--components", type=int, default=999)
+    ap.add_argument("--one-way", action="store_true")
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--rtol", type=float, default=1e-6)
+    a = ap.parse_args(argv)
+    values = [_value(v) for v in a.values]
+    rows = compare(a.constant, values, a.components, a.one_way, a.repeats, a.rtol)
+    base = rows[0][1]
+    print(f"ladder, {ladder.ladder_components(ladder.branches_for(a.components))} components"
+          f"{', one-way' if a.one_way else ''}, rtol {a.rtol:g}, median of {a.repeats} "
+          f"alternating runs")
+    for v, t, (steps, fevals), d, nz in rows:
+        print(f"  {a.constant} = {v!r:>8}: {t * 1e3:8.2f} ms  ({t / base:.3f}x)  "
+              f"steps {steps}, residual calls {fevals}, {nz} algebraic unknowns, "
+              f"final states within {d:.1e} K")
+
+
+if __name__ == "__main__":
+    main()
