@@ -63,25 +63,24 @@ def compare(path, values, components=999, one_way=False, repeats=7, rtol=1e-6):
             c = CompiledSystem(structure(flatten(ladder.cooling_ladder(
                 n, allow_flow_reversal=not one_way))))
             sim = Simulator(c)
-            runs.append((v, c, sim, sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS,
-                                                 rtol=rtol, atol=rtol)))
+            runs.append((v, sim, sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS,
+                                              rtol=rtol, atol=rtol)))
         times = [[] for _ in values]
         counters = [None] * len(values)
         for _ in range(repeats):
-            for k, (v, c, sim, _) in enumerate(runs):
+            for k, (v, sim, _) in enumerate(runs):
                 setattr(module, name, v)
                 t0 = time.perf_counter()
                 sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
                 times[k].append(time.perf_counter() - t0)
-                st = c.last_integrator_stats
+                st = sim.c.last_integrator_stats
                 counters[k] = (st["nsteps"], st["nfevals"])
     finally:
         setattr(module, name, original)
-    first = runs[0][3]
-    diff = [max(abs(r.final(p) - first.final(p)) for p in runs[0][1].info.x_paths)
-            for _, _, _, r in runs]
-    return [(v, statistics.median(t), cnt, d, c.nz)
-            for (v, c, _, _), t, cnt, d in zip(runs, times, counters, diff)]
+    first = runs[0][2]
+    paths = runs[0][1].c.info.x_paths
+    return [(v, statistics.median(t), cnt, max(abs(r.final(p) - first.final(p)) for p in paths),
+             sim.c.nz) for (v, sim, r), t, cnt in zip(runs, times, counters)]
 
 
 def main(argv=None):
