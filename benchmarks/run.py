@@ -2,6 +2,7 @@
 CasADi and scipy. One command::
 
     python benchmarks/run.py [--quick] [--json FILE] [--plot FILE] [--repeats K]
+                             [--components N,N,...] [--scipy-repeats K]
 
 Per size it measures, separately: model construction (Python objects, with
 the balance checks done on assignment), flattening, the structural passes,
@@ -12,12 +13,16 @@ and output grid; for the one-way ladder also :mod:`handwritten_loop`, the same
 equations in loop form, the faster floor; for the two-way ladder
 :mod:`handwritten_two_way`, the two-way parts' equations by hand; both compared
 on every state) and with scipy ``solve_ivp`` BDF and a Python right-hand
-side (:mod:`scipy_rhs`). Simulation figures are medians of ``--repeats``
-runs, all measured in this one run, so the ratios compare like with like on
-a noisy machine. The final-state difference to the hand-written model is
-printed beside each ratio. ``--quick`` runs the small sizes only (under a
-minute); the full run adds 1,000 to 10,000 components, the peak resident
-memory of the largest case (in a fresh subprocess) and C code generation.
+side (:mod:`scipy_rhs`: the same physics as the row, ``LadderRHS`` for the
+one-way ladder, compared with :mod:`handwritten` where coolant flows,
+``LadderTwoWayRHS`` for the two-way ladder, compared with
+:mod:`handwritten_two_way` on every state). Simulation figures are medians
+of ``--repeats`` runs (scipy's of ``--scipy-repeats``), all measured in this
+one run, so the ratios compare like with like on a noisy machine. The
+final-state difference to the hand-written model is printed beside each
+ratio. ``--quick`` runs the small sizes only (under a minute); the full run
+adds 1,000 to 10,000 components, the peak resident memory of the largest
+case (in a fresh subprocess) and C code generation.
 """
 
 import argparse
@@ -48,6 +53,8 @@ ENGINE_T, ENGINE_G = 1.0, 0.6    # s simulated, feed factor (engine)
 QUICK_COMPONENTS = [47, 99, 299]
 FULL_COMPONENTS = [47, 99, 299, 999, 2999, 9999]
 SCIPY_MAX = 2999                   # components; above, scipy takes minutes (see RESULTS.md)
+#: the scipy model of each ladder: the same physics as benchtwin's row
+SCIPY_LADDER = {False: scipy_rhs.LadderTwoWayRHS, True: scipy_rhs.LadderRHS}
 
 
 def clock(f):
@@ -70,8 +77,10 @@ def build_stages(make):
     return t, csys
 
 
-def ladder_case(components, repeats, with_scipy, one_way=False):
-    """One ladder size; ``one_way`` builds it with allow_flow_reversal=False parts."""
+def ladder_case(components, repeats, with_scipy, one_way=False, scipy_repeats=None):
+    """One ladder size; ``one_way`` builds it with allow_flow_reversal=False parts.
+    scipy runs ``scipy_repeats`` times (default: half of ``repeats`` up to 300
+    components, once above), with the model of the same physics (:data:`SCIPY_LADDER`)."""
     n = ladder.branches_for(components)
     grid = np.linspace(0.0, T_END, N_OUT)
     t, csys = build_stages(lambda: ladder.cooling_ladder(n, allow_flow_reversal=not one_way))
@@ -107,17 +116,23 @@ def ladder_case(components, repeats, with_scipy, one_way=False):
         _floor_case(t, "handwritten_loop", "loop-form", handwritten_loop.LadderLoopDAE,
                     n, grid, repeats, res)
     else:
-        # the two-way floor: benchtwin's two-way equations by hand
-        _floor_case(t, "handwritten_two_way", "two-way", handwritten_two_way.LadderTwoWayDAE,
-                    n, grid, repeats, res)
+        # the two-way floor: benchtwin's two-way equations by hand; scipy's two-way model
+        # is compared with it on every state
+        ref = _floor_case(t, "handwritten_two_way", "two-way",
+                          handwritten_two_way.LadderTwoWayDAE, n, grid, repeats, res)
+        flowing = None if ref is None else list(ref)
     if with_scipy:
+        model = SCIPY_LADDER[one_way]
+        t["scipy_model"] = model.__name__
         try:
-            k = 1 if components > 300 else max(1, repeats // 2)
+            k = scipy_repeats or (1 if components > 300 else max(1, repeats // 2))
             t["scipy_simulate"] = median_time(
-                lambda: scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL), k)
-            y = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL)
-            fin = scipy_rhs.LadderRHS(n, ladder.LADDER_INPUTS).final(y)
+                lambda: model(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL), k)
+            sp = model(n, ladder.LADDER_INPUTS)
+            fin = sp.final(sp.simulate(grid, RTOL, ATOL))
             if ref is not None:
+                # one-way: against LadderDAE where coolant flows; two-way: against the
+                # two-way floor on every state
                 t["diff_scipy_K"] = max(abs(fin[k] - ref[k]) for k in flowing)
         except Exception as exc:  # noqa: BLE001 - a failed reference is reported, not fatal
             t["scipy_error"] = str(exc).strip().splitlines()[-1][:200]
@@ -130,7 +145,8 @@ def ladder_case(components, repeats, with_scipy, one_way=False):
 def _floor_case(t, key, label, make, n, grid, repeats, res):
     """Time the hand-written floor ``make(n)`` into ``t`` (``key + "_build"``,
     ``key + "_simulate"``) and its largest final-state difference to benchtwin's result
-    ``res`` over every state (``"diff_" + key + "_K"``); a failure is reported, not fatal."""
+    ``res`` over every state (``"diff_" + key + "_K"``); returns the floor's final states
+    (None if it failed: a failure is reported, not fatal)."""
     try:
         build, floor = clock(lambda: make(n))
         build += clock(lambda: floor.integrator(grid, RTOL, ATOL))[0]
@@ -139,10 +155,12 @@ def _floor_case(t, key, label, make, n, grid, repeats, res):
             lambda: floor.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL), repeats)
         ref = floor.final(floor.simulate(grid, ladder.LADDER_INPUTS, RTOL, ATOL))
         t["diff_" + key + "_K"] = max(abs(res.final(k) - v) for k, v in ref.items())
+        return ref
     except RuntimeError as exc:
         t[key + "_error"] = str(exc).strip().splitlines()[-1][:200]
         print(f"ladder {ladder.ladder_components(n)}: hand-written {label} model failed: "
               f"{t[key + '_error']}")
+        return None
 
 
 def engine_case(n_cyl, repeats, compile_c=False):
@@ -256,7 +274,9 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
         print(f"  ladder {r['components']:>6} components{', one-way' if r.get('one_way') else ''}:"
               f" bt/hw {fmt(ratio(r['simulate'], r.get('handwritten_simulate')), '.2f')}" + loop
               + ", "
-              f"scipy/bt {fmt(ratio(sc, r['simulate']), '.1f')}, "
+              f"scipy/bt {fmt(ratio(sc, r['simulate']), '.1f')} (scipy "
+              f"{r.get('scipy_model', '-')}, within {fmt(r.get('diff_scipy_K'), '.1e')} K of "
+              f"{'hw where coolant flows' if r.get('one_way') else 'hw2 on every state'}), "
               f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K" + two_way)
     for r in erows:
         print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
@@ -272,14 +292,15 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
 
 def _ladder_table(title, lrows, slope):
     """One ladder table; two-way rows add the two-way floor's columns (hw2), one-way rows
-    the loop-form floor's (hwL)."""
+    the loop-form floor's (hwL); ``dT sp`` is scipy's final-state difference to the floor
+    of its physics (one-way: hw where coolant flows; two-way: hw2 on every state)."""
     print(f"\n{title} (median simulate of repeats; seconds)")
     two_way = any(not r.get("one_way") for r in lrows)
     one_way = any(r.get("one_way") for r in lrows)
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
             "dT hw [K]", "starved") + (("hw2 sim", "bt/hw2", "dT hw2") if two_way else ()) \
-        + (("hwL sim", "bt/hwL") if one_way else ())
+        + (("hwL sim", "bt/hwL") if one_way else ()) + ("dT sp",)
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
@@ -296,7 +317,8 @@ def _ladder_table(title, lrows, slope):
             fmt(r["resimulate_new_params"]), fmt(r.get("handwritten_simulate")), fmt(sc),
             fmt(ratio(r["simulate"], r.get("handwritten_simulate")), ".2f"),
             fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
-            fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2 + hwl))
+            fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2 + hwl
+            + (fmt(r.get("diff_scipy_K"), ".1e"),)))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
 
 
@@ -372,6 +394,9 @@ def main(argv=None):
     ap.add_argument("--plot", help="write the scaling plot to this PNG")
     ap.add_argument("--repeats", type=int, default=None)
     ap.add_argument("--components", help="comma-separated ladder sizes instead of the default")
+    ap.add_argument("--scipy-repeats", type=int, default=None,
+                    help="scipy runs per median (default: half of --repeats up to 300 "
+                         "components, one above)")
     ap.add_argument("--build-only", type=int, metavar="N",
                     help="only build a ladder of about N components in a fresh process and "
                          "print its stage times and peak resident memory")
@@ -393,7 +418,8 @@ def main(argv=None):
             if comp >= 9999:  # a fresh process: its peak memory is this case alone
                 r = memory_case(comp, one_way)
             else:
-                r = ladder_case(comp, repeats if comp < 999 else 3, comp <= SCIPY_MAX, one_way)
+                r = ladder_case(comp, repeats if comp < 999 else 3, comp <= SCIPY_MAX, one_way,
+                                args.scipy_repeats)
             rows.append(r)
             print(f"ladder {r['components']}{' one-way' if one_way else ''}: build "
                   f"{r['build']:.3f} s, simulate {r['simulate']:.3f} s (hand-written "

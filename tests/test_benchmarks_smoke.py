@@ -12,6 +12,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
 
 import handwritten  # noqa: E402
+import handwritten_two_way  # noqa: E402
 import ladder  # noqa: E402
 import scipy_rhs  # noqa: E402
 
@@ -42,6 +43,43 @@ def test_ladder_final_state_agrees_across_benchtwin_casadi_and_scipy():
     for path, value in ref.items():
         assert abs(res.final(path) - value) < 1e-4, path
         assert abs(fin[path] - value) < 1e-3, path  # scipy's BDF error control is looser
+
+
+def test_two_way_scipy_rhs_is_the_two_way_floor_at_random_states():
+    """scipy's two-way ladder (the baseline of the two-way rows) has the two-way floor's
+    right-hand side: at seeded random states (every junction mixing different streams;
+    at 299 components the far branches starved) the same temperature derivatives to
+    rounding (measured 1e-14 of the largest or less; a regularization width off by 10x
+    shows at 1e-9 to 1e-7); the Jacobian sparsity BDF is given holds every entry a
+    finite-difference Jacobian finds."""
+    inputs = ladder.LADDER_INPUTS
+    for n in (5, 12, ladder.branches_for(299)):
+        floor = handwritten_two_way.LadderTwoWayDAE(n)
+        for seed in (6, 7):
+            x = ladder.T0 + np.random.default_rng(seed).uniform(0.0, 15.0, floor.nx)
+            ref, z, left = scipy_rhs.two_way_floor_rhs(floor, x, inputs)
+            assert left < 1e-10  # Pa and K: solved to the rounding of 1.5e5 Pa sums
+            sp = scipy_rhs.LadderTwoWayRHS(n, inputs)
+            got = sp.rhs(0.0, x)
+            assert np.max(np.abs(ref)) > 1.0  # K/s: far from rest
+            np.testing.assert_allclose(sp.s, z[:n + 1], rtol=1e-12)  # the header flows
+            assert np.max(np.abs(got - ref)) < 1e-12 * np.max(np.abs(ref)), (n, seed)
+    sp = scipy_rhs.LadderTwoWayRHS(5, inputs)
+    x = ladder.T0 + np.random.default_rng(1).uniform(0.0, 15.0, sp.nx)
+    f0, h = sp.rhs(0.0, x), 1e-3
+    jac = np.array([(sp.rhs(0.0, x + h * e) - f0) / h for e in np.eye(sp.nx)]).T
+    assert np.all(jac[~sp.sparsity.toarray()] == 0.0)
+
+
+def test_two_way_scipy_final_states_agree_with_the_two_way_floor():
+    n, rtol = 5, 1e-8
+    grid = np.linspace(0.0, 300.0, 31)
+    floor = handwritten_two_way.LadderTwoWayDAE(n)
+    ref = floor.final(floor.simulate(grid, ladder.LADDER_INPUTS, rtol, rtol))
+    sp = scipy_rhs.LadderTwoWayRHS(n, ladder.LADDER_INPUTS)
+    fin = sp.final(sp.simulate(grid, rtol, rtol))
+    assert ref["jacket.T"] - ladder.T0 > 3.0
+    assert max(abs(fin[k] - v) for k, v in ref.items()) < 1e-4  # K: integration error
 
 
 def test_engine_speed_agrees_across_benchtwin_casadi_and_scipy():
