@@ -33,6 +33,7 @@ from .dulmage_mendelsohn import dulmage_mendelsohn
 from .flatten import FlatEquation
 from .incidence import incidence
 from .linear_elimination import eliminate_linear_only
+from .linear_forms import LinearForms
 from .matching import maximum_matching
 from .sx import column as _vec
 from .network import check_references
@@ -96,6 +97,10 @@ class StructuredDAE:
 #: case 8 % slower, more steps; z 805 -> 576 one-way, 1,172 -> 903 two-way at 999), and
 #: two-way ladders run at rtol 1e-10 without the keep_potentials rebuild
 ELIMINATE_LINEAR = True
+
+#: solve constant-coefficient linear equations by numeric composition of linear forms
+#: (see :mod:`.linear_forms`): telescoping flow sums cancel exactly
+LINEAR_FORMS = True
 
 #: largest algebraic loop solved symbolically when it is linear with parameter coefficients
 MAX_LINEAR_BLOCK = 6
@@ -237,13 +242,28 @@ def structure(flat, merge_common=None, keep_potentials=False):
     fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
     pivots = _scalar_solutions(blocks, rows, res_vec, unknowns, param_h)
+    forms = LinearForms(res_vec, unknowns, [i for (i, _), (_, kind) in pivots.items()
+                                            if kind == "constant"]) if LINEAR_FORMS else None
+    n_forms = 0
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
         sol = b.solution if isinstance(b, _Pair) else \
             _solve_block(b, res, unknowns, param_h, pivots)
         if sol is not None:
+            form = forms.compose(b.equations[0], b.unknowns[0]) \
+                if forms is not None and len(b.unknowns) == 1 else None
+            if form is not None:
+                ok = fill.may_solve(b, forms.dependencies(form, fill.deps, state_rows))
+                if ok:
+                    # the numeric composition, with its cancellations, in place of
+                    # the symbolic solution
+                    sol = (sol[0], [forms.expression(form)])
+                    forms.forms[b.unknowns[0]] = form
+                    n_forms += 1
+            else:
+                ok = fill.may_solve(b)
             chain_syms.extend(sol[0])
             chain_exprs.extend(sol[1])
-            if fill.may_solve(b):
+            if ok:
                 for j, sym, e in zip(b.unknowns, sol[0], sol[1]):
                     solved[j] = (sym, e)
                 fill.solve(b)
@@ -258,6 +278,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     solved_syms = [sym for sym, _ in solved.values()]
     solved_exprs = [e for _, e in solved.values()]
     stats["solved_symbolically"] = len(solved_syms)
+    stats["solved_by_linear_forms"] = n_forms
     stats["kept_for_sparsity"] = len(fill_kept)
 
     z = [unknowns[j] for j in keep_var]
@@ -455,7 +476,10 @@ class _FillTracker:
                 return False
         return True
 
-    def may_solve(self, b):
+    def may_solve(self, b, dependencies=None):
+        """May block ``b`` be substituted? ``dependencies``: what its solution depends
+        on, where known exactly (a linear form's atoms), instead of the union over
+        the unknowns its equations use."""
         own = set(b.unknowns)
         cap = MAX_STREAM_FILL if any(self.stream[j] for j in own) else MAX_FILL
         if self.potential is not None and any(self.potential[j] for j in own):
@@ -465,6 +489,12 @@ class _FillTracker:
             # dependencies in place of itself, and the Jacobian loses a row and a column
             # (kept algebraic, it would carry the same dependencies in its own row)
             cap = max(cap, MAX_SINGLE_USE_FILL)
+        if dependencies is not None:
+            n_states = sum(1 for j in dependencies if j < 0)
+            if len(dependencies) - n_states > cap or n_states > MAX_STATE_FILL:
+                return False
+            self._pending = dependencies
+            return True
         out = set()
         for i in b.equations:
             for j in self.rows[i]:

@@ -1,0 +1,144 @@
+"""Solutions of constant-coefficient linear equations as numeric linear forms.
+
+Structure solves the equations of a network in BLT order and substitutes each
+solution into the ones after it. A chain of linear equations, such as the mass
+balances along a cooling manifold's return header (``q_i = r_i + q_(i+1)``
+with each branch flow ``r_i = s_i - s_(i+1)`` and ``m = rho V``), then becomes
+a nested expression that depends, structurally, on every flow of the chain:
+the sums telescope (``q_i = s_i``), but symbolic substitution cannot see it.
+The fill limits then keep such flows as algebraic unknowns every few branches,
+and every residual evaluation pays the long arithmetic.
+
+Here the solution of every equation that is linear with numeric coefficients
+in the unknowns is composed as a *form*: numbers times *atoms*, an atom being
+an unknown that is not itself solved by such a form (kept algebraic, or solved
+from a nonlinear equation) or the part of an equation free of unknowns (terms
+in states, inputs and parameters). Composition is numeric, so cancellations
+are exact (a telescoping sum leaves one term, ``(rho V_a - rho V_b) / rho``
+leaves ``V_a - V_b``), and the fill limits see what a solution really depends
+on. The solution's expression is built from its form.
+"""
+
+import casadi as ca
+import numpy as np
+
+from .sx import constant_entries
+
+#: forms longer than this are not composed (the equation is solved as before)
+MAX_FORM_TERMS = 16
+#: a composed coefficient this small relative to the terms it came from is a
+#: cancellation (a flow that entered a sum twice with opposite signs)
+CANCELLATION = 1e-12
+
+
+class LinearForms:
+    """The numeric rows of the equations solvable with a constant pivot, and the forms
+    of the unknowns solved from them so far.
+
+    Parameters
+    ----------
+    res_vec : SX column, the residuals
+    unknowns : list of SX, the unknowns the incidence rows index
+    rows : iterable of int, the equations to look at (those with a constant pivot)
+    """
+
+    def __init__(self, res_vec, unknowns, rows):
+        rows = sorted(set(rows))
+        self.unknowns = unknowns
+        self.coef = {}   # equation -> {unknown: coefficient}, for linear equations only
+        self.base = {}   # equation -> its unknown-free part (SX), where not zero
+        self.forms = {}  # unknown solved by a form -> {atom: coefficient}
+        if not rows or not unknowns:
+            return
+        unknown_vec = ca.vertcat(*unknowns)
+        # only rows short enough to give a short form: one long row (a loop through
+        # every series segment) would colour the Jacobian below with 250 colours
+        width = np.diff(np.asarray(ca.jacobian_sparsity(res_vec[rows], unknown_vec)
+                                   .T.colind()))
+        rows = [i for i, w in zip(rows, width) if w <= MAX_FORM_TERMS + 1]
+        if rows:
+            # then the linear ones, by sparsity propagation (the Jacobian of every row
+            # with a constant pivot, losses and heat balances, cost 1.9 s at 999 parts;
+            # of the short ones 0.27 s, against 0.05 s for this)
+            nonlinear = ca.which_depends(res_vec[rows], unknown_vec, 2, True)
+            rows = [i for i, nl in zip(rows, nonlinear) if not nl]
+        if not rows:
+            return
+        r, c, constant, value = constant_entries(ca.jacobian(res_vec[rows], unknown_vec))
+        varying = set(r[~constant].tolist())  # a parameter coefficient: not numeric
+        for a, k, v in zip(r.tolist(), c.tolist(), value.tolist()):
+            if a not in varying and v != 0.0:
+                self.coef.setdefault(rows[a], {})[k] = v
+        linear = sorted(self.coef)
+        if linear:
+            bases = ca.substitute(res_vec[linear], unknown_vec, ca.DM.zeros(len(unknowns)))
+            for i, e in zip(linear, ca.vertsplit(bases)):
+                if not e.is_zero():
+                    self.base[i] = e
+
+    def compose(self, i, j):
+        """The form of unknown ``j`` solved from equation ``i``, or None when ``i`` is
+        not linear with numeric coefficients or the form would be too long."""
+        row = self.coef.get(i)
+        if row is None or j not in row:
+            return None
+        pivot = row[j]
+        out = {}
+        for k, c in row.items():
+            if k == j:
+                continue
+            f = -c / pivot
+            inner = self.forms.get(k)
+            if inner is None:
+                _accumulate(out, ("u", k), f)
+            else:
+                for atom, v in inner.items():
+                    _accumulate(out, atom, f * v)
+        if i in self.base:
+            _accumulate(out, ("b", i), -1.0 / pivot)
+        return out if len(out) <= MAX_FORM_TERMS else None
+
+    def dependencies(self, form, solved_deps, state_rows):
+        """What an expression of ``form`` depends on once every solution is substituted:
+        kept unknowns ``k`` and states (``-1 - s``), as the fill tracker counts them."""
+        out = set()
+        for kind, k in form:
+            if kind == "u":
+                d = solved_deps.get(k)
+                if d is None:
+                    out.add(k)
+                else:
+                    out |= d
+            else:
+                out.update(-1 - s for s in state_rows[k])
+        return out
+
+    def expression(self, form):
+        """``form`` as an SX expression: terms of equal magnitude summed first, one
+        multiplication per magnitude."""
+        groups = {}
+        for (kind, k), v in sorted(form.items()):
+            sym = self.unknowns[k] if kind == "u" else self.base[k]
+            groups.setdefault(abs(v), []).append((v > 0, sym))
+        total = None
+        for mag in sorted(groups, key=lambda m: (m != 1.0, m)):
+            members = groups[mag]
+            positive, acc = members[0]
+            for sign, sym in members[1:]:
+                acc = ca.SX.binary(ca.OP_ADD if sign == positive else ca.OP_SUB, acc, sym)
+            if mag != 1.0:
+                acc = ca.SX.binary(ca.OP_MUL, ca.SX(mag), acc)
+            if total is None:
+                total = acc if positive else ca.SX.unary(ca.OP_NEG, acc)
+            else:
+                total = ca.SX.binary(ca.OP_ADD if positive else ca.OP_SUB, total, acc)
+        return ca.SX(0.0) if total is None else total
+
+
+def _accumulate(out, atom, v):
+    old = out.get(atom, 0.0)
+    new = old + v
+    if abs(new) <= CANCELLATION * max(abs(old), abs(v)):
+        out.pop(atom, None)
+    else:
+        out[atom] = new

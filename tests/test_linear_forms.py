@@ -1,0 +1,116 @@
+"""Constant-coefficient linear equations solved by numeric composition (linear forms).
+
+* Composition is exact arithmetic on coefficients: a telescoping chain of mass balances
+  leaves one term, ``(rho V_a - rho V_b) / rho`` leaves ``V_a - V_b``; a parameter
+  coefficient or a nonlinear row is not composed.
+* On the cooling ladder the return-header flows then depend on one supply-header flow
+  each (``q_i = s_i``, a consequence of every node balance together), so the fill limits
+  substitute them instead of keeping them as algebraic unknowns, and the run is the same
+  trajectory as with symbolic solutions, to the integration tolerance.
+"""
+
+import importlib
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
+from benchtwin.solver.linear_forms import LinearForms
+
+sys.path.insert(0, "benchmarks")
+try:
+    import ladder
+finally:
+    sys.path.remove("benchmarks")
+
+structure_module = importlib.import_module("benchtwin.solver.structure")
+
+
+def _forms(residuals, unknowns):
+    res = ca.vertcat(*residuals)
+    return LinearForms(res, unknowns, range(len(residuals)))
+
+
+def test_telescoping_chain_cancels_exactly():
+    # supply header s1, s2, branch r1 = s1 - s2 (in volume flows V = m / rho), return
+    # header q1 = r1 + q2 with q2 = s2: then q1 = s1, with nothing of s2 left
+    rho = 1050.0
+    s1, s2, r1, q1, q2, mr = (ca.SX.sym(n) for n in ("s1", "s2", "r1", "q1", "q2", "mr"))
+    unknowns = [s1, s2, r1, q1, q2, mr]
+    eqs = [mr - (rho * s1 - rho * s2),   # 0: branch mass flow from the node balance
+           r1 - mr / rho,                # 1: its volume flow
+           q2 - s2,                      # 2
+           q1 - r1 - q2]                 # 3
+    lf = _forms(eqs, unknowns)
+    for i, j in [(0, 5), (1, 2), (2, 4), (3, 3)]:  # BLT order, (equation, unknown)
+        form = lf.compose(i, j)
+        assert form is not None
+        lf.forms[j] = form
+    assert lf.forms[2] == {("u", 0): pytest.approx(1.0), ("u", 1): pytest.approx(-1.0)}
+    assert set(lf.forms[3]) == {("u", 0)}          # q1 = s1: s2 cancelled
+    assert lf.forms[3][("u", 0)] == pytest.approx(1.0, rel=1e-15)
+    e = lf.expression(lf.forms[3])
+    assert ca.symvar(e)[0].name() == "s1" and len(ca.symvar(e)) == 1
+
+
+def test_unknown_free_part_is_an_atom_of_its_own():
+    T, h, g = ca.SX.sym("T"), ca.SX.sym("h"), ca.SX.sym("g")
+    lf = LinearForms(ca.vertcat(h - 3500.0 * (T - 273.15), g - 2.0 * h), [h, g], [0, 1])
+    lf.forms[0] = lf.compose(0, 0)
+    form = lf.compose(1, 1)
+    assert form == {("b", 0): pytest.approx(-2.0)}  # g = 2 h = -2 (residual's free part)
+    f = ca.Function("f", [T], [lf.expression(form)])
+    assert float(f(300.0)) == pytest.approx(2 * 3500.0 * (300.0 - 273.15))
+
+
+def test_parameter_coefficients_and_nonlinear_rows_are_not_composed():
+    K, x, y, z = (ca.SX.sym(n) for n in ("K", "x", "y", "z"))
+    lf = LinearForms(ca.vertcat(y - K * x, z - x * x, z - y - x), [x, y, z], [0, 1, 2])
+    assert lf.compose(0, 1) is None   # K is a parameter: no numeric coefficient
+    assert lf.compose(1, 2) is None   # nonlinear
+    assert lf.compose(2, 2) == {("u", 1): 1.0, ("u", 0): 1.0}
+
+
+def _ladder(n, one_way, forms):
+    old = structure_module.LINEAR_FORMS
+    structure_module.LINEAR_FORMS = forms
+    try:
+        return structure(flatten(ladder.cooling_ladder(n, allow_flow_reversal=not one_way)))
+    finally:
+        structure_module.LINEAR_FORMS = old
+
+
+@pytest.mark.parametrize("one_way", [False, True])
+def test_ladder_return_header_flows_follow_the_supply_header(one_way):
+    n = 12
+    sd = _ladder(n, one_way, True)
+    before = _ladder(n, one_way, False)
+    # kept as unknowns before (chains too long for the fill limit), substituted now
+    assert any(p.startswith("ret") and p.endswith(".m_flow") for p in before.z_paths)
+    assert not any(p.startswith("ret") and p.endswith(".m_flow") for p in sd.z_paths)
+    assert len(sd.z) < len(before.z)
+    assert sd.stats["solved_by_linear_forms"] > 4 * n
+    # ret_i's flow is rho times sup_i's volume flow: the other flows cancelled
+    for i in range(1, n - 1):
+        deps = {s.name() for s in ca.symvar(sd.outputs[f"ret{i}.m_flow"])}
+        assert deps == {f"sup{i}.V_flow"}, deps
+
+
+@pytest.mark.parametrize("one_way", [False, True])
+def test_ladder_runs_the_same_trajectory(one_way):
+    grid = np.linspace(0.0, 600.0, 31)
+    finals = []
+    for forms in (True, False):
+        csys = CompiledSystem(_ladder(12, one_way, forms))
+        res = Simulator(csys).simulate(600.0, t=grid, inputs=ladder.LADDER_INPUTS,
+                                       rtol=1e-9, atol=1e-9)
+        finals.append({p: res.final(p) for p in csys.sdae.x_paths})
+        # with forms, mass is conserved at every return node along the way to rounding
+        # (symbolic solutions keep some flows as unknowns: to Newton's tolerance only)
+        for i in range(11 if forms else 0):
+            q = res[f"ret{i}.m_flow"] - res[f"ret{i + 1}.m_flow"] - res[f"rad{i}.m_flow"]
+            assert np.max(np.abs(q)) < 1e-12
+    a, b = finals
+    assert max(abs(a[p] - b[p]) for p in a) < 1e-5
