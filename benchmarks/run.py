@@ -126,9 +126,10 @@ def ladder_case(components, repeats, with_scipy, one_way=False, scipy_repeats=No
         t["scipy_model"] = model.__name__
         try:
             k = scipy_repeats or (1 if components > 300 else max(1, repeats // 2))
-            t["scipy_simulate"] = median_time(
-                lambda: model(n, ladder.LADDER_INPUTS).simulate(grid, RTOL, ATOL), k)
-            sp = model(n, ladder.LADDER_INPUTS)
+            # the model's one-off setup (LadderRHS probes its network's sparsity) is
+            # its build, timed apart; each run starts from the same guesses
+            t["scipy_setup"], sp = clock(lambda: model(n, ladder.LADDER_INPUTS))
+            t["scipy_simulate"] = median_time(lambda: sp.simulate(grid, RTOL, ATOL), k)
             fin = sp.final(sp.simulate(grid, RTOL, ATOL))
             if ref is not None:
                 # one-way: against LadderDAE where coolant flows; two-way: against the
