@@ -48,6 +48,7 @@ class LinearForms:
         self.coef = {}   # equation -> {unknown: coefficient}, for linear equations only
         self.base = {}   # equation -> its unknown-free part (SX), where not zero
         self.forms = {}  # unknown solved by a form -> {atom: coefficient}
+        self._built = {}  # form (sorted items) -> its expression
         if not rows or not unknowns:
             return
         unknown_vec = ca.vertcat(*unknowns)
@@ -115,9 +116,24 @@ class LinearForms:
 
     def expression(self, form):
         """``form`` as an SX expression: terms of equal magnitude summed first, one
-        multiplication per magnitude."""
+        multiplication per magnitude. Equal forms (a branch's mass flow, its port flows)
+        get the same expression, and multiples of one sum share it."""
+        key = tuple(sorted(form.items()))
+        e = self._built.get(key)
+        if e is None:
+            e = self._built[key] = self._build(key)
+        return e
+
+    def _build(self, items):
+        if not items:
+            return ca.SX(0.0)
+        lead = items[0][1]
+        if len(items) > 1 and lead != 1.0 and all(abs(v) == abs(lead) for _, v in items):
+            # c (a - b): the sum itself is shared with every other multiple of it
+            return ca.SX.binary(ca.OP_MUL, ca.SX(lead),
+                                self.expression({a: v / lead for a, v in items}))
         groups = {}
-        for (kind, k), v in sorted(form.items()):
+        for (kind, k), v in items:
             sym = self.unknowns[k] if kind == "u" else self.base[k]
             groups.setdefault(abs(v), []).append((v > 0, sym))
         total = None

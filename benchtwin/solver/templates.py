@@ -293,7 +293,9 @@ def _trace(comp):
     inputs = ca.vertcat(*syms)
     if not _uses_only(residuals, inputs):
         return equations, None
-    function = ca.Function("template", [inputs], [residuals])
+    # duplicates within a class (a positive part taken twice) merged once per class,
+    # not per instance in the whole DAE
+    function = ca.Function("template", [inputs], [ca.cse(residuals)])
     labels = [e.label for e in equations]
     aliases = _alias_forms(equations, syms, n_unknowns=len(keys))
     for e, form in zip(equations, aliases):
