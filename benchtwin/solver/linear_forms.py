@@ -40,9 +40,10 @@ class LinearForms:
     res_vec : SX column, the residuals
     unknowns : list of SX, the unknowns the incidence rows index
     rows : iterable of int, the equations to look at (those with a constant pivot)
+    unknown_vec : SX column of ``unknowns``, if the caller has it
     """
 
-    def __init__(self, res_vec, unknowns, rows):
+    def __init__(self, res_vec, unknowns, rows, unknown_vec=None):
         rows = sorted(set(rows))
         self.unknowns = unknowns
         self.coef = {}   # equation -> {unknown: coefficient}, for linear equations only
@@ -51,7 +52,8 @@ class LinearForms:
         self._built = {}  # form (sorted items) -> its expression
         if not rows or not unknowns:
             return
-        unknown_vec = ca.vertcat(*unknowns)
+        if unknown_vec is None:
+            unknown_vec = ca.vertcat(*unknowns)
         # only rows short enough to give a short form: one long row (a loop through
         # every series segment) would colour the Jacobian below with 250 colours
         width = np.diff(np.asarray(ca.jacobian_sparsity(res_vec[rows], unknown_vec)

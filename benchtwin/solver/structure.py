@@ -241,9 +241,11 @@ def structure(flat, merge_common=None, keep_potentials=False):
     derivative_rows = {i for i, j in matching.items() if j < len(states)}
     fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
-    pivots = _scalar_solutions(blocks, rows, res_vec, unknowns, param_h)
+    unknown_vec = _vec(unknowns)  # one vector for both passes (1 us an element to make)
+    pivots = _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec)
     forms = LinearForms(res_vec, unknowns, [i for (i, _), (_, kind) in pivots.items()
-                                            if kind == "constant"]) if LINEAR_FORMS else None
+                                            if kind == "constant"],
+                        unknown_vec) if LINEAR_FORMS else None
     n_forms = 0
     for b in _torn(blocks, rows, res, unknowns, param_h, pivots):
         sol = b.solution if isinstance(b, _Pair) else \
@@ -583,7 +585,7 @@ def _torn(blocks, rows, res, unknowns, param_h, pivots):
                 yield _Pair(pairs[j][0], j, pairs[j][1])
 
 
-def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h):
+def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec=None):
     """Explicit solutions of every scalar pair (equation i, unknown j) the passes may use.
 
     Returns ``{(i, j): (([v], [expr]), kind)}`` with kind 'constant' or 'parameter' for
@@ -609,7 +611,8 @@ def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h):
         batch[1].add(j)
         batch[2].update(used - {j})
     out = {}
-    unknown_vec = _vec(unknowns)
+    if unknown_vec is None:
+        unknown_vec = _vec(unknowns)
     for members, _, _ in batches:
         # rows picked from the residual and unknown vectors in C++, not rebuilt from lists
         fs = res_vec[[i for i, _ in members]]
