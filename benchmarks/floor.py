@@ -12,7 +12,9 @@ import numpy as np
 
 from ladder import LADDER, LADDER_INPUTS, T0, final_states
 
-from benchtwin.solver.compile import LINEAR_SOLVER  # the sparse solver benchtwin's IDAS uses
+# the sparse solver benchtwin's IDAS uses, and its error test (states only): the floors
+# run with benchtwin's integrator settings (the error test changes none of their steps)
+from benchtwin.solver.compile import LINEAR_SOLVER, error_test_options
 
 
 def ladder_states(n):
@@ -55,7 +57,7 @@ class LadderFloor:
         key = (tuple(grid), rtol, atol)
         if key not in cache:
             opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
-                    "linear_solver": LINEAR_SOLVER, "calc_ic": True}
+                    "linear_solver": LINEAR_SOLVER, "calc_ic": True, **error_test_options()}
             cache[key] = ca.integrator(self.integrator_name, "idas", self.dae, grid[0],
                                        list(grid[1:]), opts)
         return cache[key]

@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError, SimulationError
-from ..solver.compile import consistency_pass_scale
+from ..solver.compile import consistency_pass_scale, error_test_options
 from ..solver.initialize import consistent_initial
 
 
@@ -249,6 +249,7 @@ class Trajectory:
             if solver == "idas":
                 opts["calc_ic"] = True
                 opts.update(consistency_pass_scale(grid))
+                opts.update(error_test_options(c.index_reduced))
             F = ca.integrator("span", solver, c.span_dae, 0.0, list(grid[1:]), opts)
             cache[key] = F
         return F

@@ -150,6 +150,8 @@ class CompiledSystem:
     def __init__(self, sdae):
         self.sdae = sdae
         self.info = system_info(sdae)
+        #: index reduction made states algebraic (dummy states): IDAS tests their error
+        self.index_reduced = bool(sdae.stats.get("dummy_derivatives"))
         s = sdae
         self.nx, self.nz, self.np, self.nu = len(s.x), len(s.z), len(s.p), len(s.u)
         self.x = _vec(s.x)
@@ -274,7 +276,8 @@ class CompiledSystem:
         state = {k: getattr(self, k) for k in self._FUNCTIONS}
         state.update(info=self.info, output_paths=self.output_paths,
                      event_updates=self.event_updates,
-                     sizes=(self.nx, self.nz, self.np, self.nu))
+                     sizes=(self.nx, self.nz, self.np, self.nu),
+                     index_reduced=self.index_reduced)
         return state
 
     def __setstate__(self, state):
@@ -284,6 +287,7 @@ class CompiledSystem:
         self.output_paths = state["output_paths"]
         self.event_updates = state["event_updates"]
         self.nx, self.nz, self.np, self.nu = state["sizes"]
+        self.index_reduced = state.get("index_reduced", False)
         self.sdae = None
         self._maps = {}
         self.x = ca.SX.sym("x", self.nx)
@@ -345,6 +349,7 @@ class CompiledSystem:
             if solver == "idas":
                 opts["calc_ic"] = bool(calc_ic)
                 opts.update(consistency_pass_scale(grid))
+                opts.update(error_test_options(self.index_reduced))
                 # atol is in the units of the states; an algebraic unknown's is atol times
                 # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
                 # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
@@ -383,6 +388,26 @@ class CompiledSystem:
         nominal = np.abs(np.asarray(self.info.z_nominal, dtype=float))
         nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
         return np.concatenate([np.full(self.nx, float(atol)), float(atol) * nominal])
+
+
+#: IDAS's local error test on the states only (``suppress_algebraic``), as OpenModelica's
+#: IDA does in DAE mode. Which unknowns stay algebraic is structure's choice (tearing, fill
+#: limits), and with them in the test that choice set the step size: at 2,999 components,
+#: rtol 1e-8, the two-way ladder took 2,172 steps where its symbolic build took 791, held
+#: back by kept enthalpies (nominal 1e5 J/kg, referenced to 273.15 K, so the relative
+#: tolerance on them is 5x a temperature's); on the states alone 767 and 789. The
+#: algebraic unknowns of an index-1 DAE follow from the states; at rtol 1e-6 the error
+#: against an rtol-1e-10 run is the same within a factor 2 (47-2,999 components, both
+#: part kinds) and runs take 0-17 % less time. Not after index reduction: dummy states are
+#: states of the model that the reduction made algebraic, and their error is tested (a
+#: train of 30 geared inertias, rtol 1e-9: 13x rtol on the last shaft's speed without)
+SUPPRESS_ALGEBRAIC = True
+
+
+def error_test_options(index_reduced=False):
+    """IDAS options of the local error test (see :data:`SUPPRESS_ALGEBRAIC`);
+    ``index_reduced``: the DAE has dummy states."""
+    return {"suppress_algebraic": bool(SUPPRESS_ALGEBRAIC) and not index_reduced}
 
 
 #: largest time (a fraction of the span, normalized time) IDAS's consistency pass takes
