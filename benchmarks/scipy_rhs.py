@@ -42,8 +42,9 @@ def _dloss(K, Q):
     return K * (s + Q * Q / s)
 
 
-class LadderRHS:
-    """The cooling ladder: states ``[T_block, T_j, T_seg(n), T_rad(n), T_byp, T_rp]``."""
+class _LadderScipy:
+    """What both scipy ladders share: BDF from T0 on a grid with the Jacobian's sparsity,
+    each run from the same network guess (:meth:`reset`), final states by path."""
 
     def __init__(self, n, inputs):
         self.n = n
@@ -51,6 +52,27 @@ class LadderRHS:
                                              inputs["air_mass_flow"])
         md = LADDER["medium"]
         self.rho, self.cp = md.rho0, md.cp
+
+    def reset(self):
+        raise NotImplementedError
+
+    def simulate(self, grid, rtol, atol):
+        self.reset()
+        sol = solve_ivp(self.rhs, (grid[0], grid[-1]), np.full(self.nx, T0), method="BDF",
+                        t_eval=grid, rtol=rtol, atol=atol, jac_sparsity=self.sparsity)
+        if not sol.success:
+            raise RuntimeError(sol.message)
+        return sol.y
+
+    def final(self, y):
+        return final_states(y[:, -1], self.n)
+
+
+class LadderRHS(_LadderScipy):
+    """The cooling ladder: states ``[T_block, T_j, T_seg(n), T_rad(n), T_byp, T_rp]``."""
+
+    def __init__(self, n, inputs):
+        super().__init__(n, inputs)
         m0 = 2e-3 * self.rho
         # network unknowns w = [m, s_1..s_(n-1), r (n), b, q_1..q_(n-1), P (n), R (n), p_in]
         self.w = np.concatenate([[m0], np.linspace(m0, m0 / n, n)[1:], np.full(n, m0 / n),
@@ -198,16 +220,8 @@ class LadderRHS:
         sp[nx - 1, 2 + n:] = True  # the return pipe sees every radiator through the mixing
         return csc_matrix(sp)
 
-    def simulate(self, grid, rtol, atol):
-        self.w = self.w0.copy()  # every run from the same network guess
-        sol = solve_ivp(self.rhs, (grid[0], grid[-1]), np.full(self.nx, T0), method="BDF",
-                        t_eval=grid, rtol=rtol, atol=atol, jac_sparsity=self.sparsity)
-        if not sol.success:
-            raise RuntimeError(sol.message)
-        return sol.y
-
-    def final(self, y):
-        return final_states(y[:, -1], self.n)
+    def reset(self):
+        self.w = self.w0.copy()
 
 
 EPS_MIX = 1e-4   # kg/s, MIXING_FLOW_SMALL x nominal flow 1 kg/s: junction inflow weights
@@ -222,7 +236,7 @@ def _smooth_pair(x, eps):
     return common + 0.5 * (x + a), common + 0.5 * (a - x)
 
 
-class LadderTwoWayRHS:
+class LadderTwoWayRHS(_LadderScipy):
     """The two-way cooling ladder (the library's default parts): the equations of
     :class:`handwritten_two_way.LadderTwoWayDAE`, numpy-vectorized, states laid out as
     :class:`LadderRHS`'s.
@@ -244,11 +258,7 @@ class LadderTwoWayRHS:
     """
 
     def __init__(self, n, inputs):
-        self.n = n
-        self.heat, self.speed, self.m_air = (inputs["heat"], inputs["pump_speed"],
-                                             inputs["air_mass_flow"])
-        md = LADDER["medium"]
-        self.rho, self.cp = md.rho0, md.cp
+        super().__init__(n, inputs)
         m0 = 2e-3 * self.rho  # kg/s, 2 L/s: the floor's start guess
         self.s = np.linspace(m0, m0 / n, n + 1)
         self.s0 = self.s.copy()
@@ -416,16 +426,8 @@ class LadderTwoWayRHS:
         sp[rp, [1, byp, rp]] = True
         return csc_matrix(sp)
 
-    def simulate(self, grid, rtol, atol):
-        self.s, self._coef_for = self.s0.copy(), None  # every run from the same guess
-        sol = solve_ivp(self.rhs, (grid[0], grid[-1]), np.full(self.nx, T0), method="BDF",
-                        t_eval=grid, rtol=rtol, atol=atol, jac_sparsity=self.sparsity)
-        if not sol.success:
-            raise RuntimeError(sol.message)
-        return sol.y
-
-    def final(self, y):
-        return final_states(y[:, -1], self.n)
+    def reset(self):
+        self.s, self._coef_for = self.s0.copy(), None
 
 
 class EngineRHS:

@@ -1,6 +1,5 @@
 """Integrators share the Jacobian a compiled system builds once, and simulate as before."""
 
-import sys
 
 import numpy as np
 
@@ -8,11 +7,7 @@ import benchtwin.solver.compile as compile_module
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
 from benchtwin.solver.initialize import _sparse_newton
 
-sys.path.insert(0, "benchmarks")
-try:
-    import ladder
-finally:
-    sys.path.remove("benchmarks")
+from bench import ladder
 
 GRID_A = np.linspace(0.0, 600.0, 31)
 

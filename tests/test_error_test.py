@@ -8,7 +8,6 @@ keeps its dummy states, states of the model, in the test.
 """
 
 import importlib
-import sys
 
 import numpy as np
 import pytest
@@ -17,11 +16,7 @@ from benchtwin import Component, connect
 from benchtwin.library.mechanical import Damper, Fixed, IdealGear, Inertia
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
 
-sys.path.insert(0, "benchmarks")
-try:
-    import ladder
-finally:
-    sys.path.remove("benchmarks")
+from bench import ladder
 
 compile_module = importlib.import_module("benchtwin.solver.compile")
 

@@ -10,7 +10,6 @@
 """
 
 import importlib
-import sys
 
 import casadi as ca
 import numpy as np
@@ -19,11 +18,7 @@ import pytest
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
 from benchtwin.solver.linear_forms import LinearForms
 
-sys.path.insert(0, "benchmarks")
-try:
-    import ladder
-finally:
-    sys.path.remove("benchmarks")
+from bench import ladder
 
 structure_module = importlib.import_module("benchtwin.solver.structure")
 

@@ -11,18 +11,13 @@ IDAS's consistency pass.
 """
 
 import importlib
-import sys
 
 import numpy as np
 import pytest
 
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
 
-sys.path.insert(0, "benchmarks")
-try:
-    import ladder
-finally:
-    sys.path.remove("benchmarks")
+from bench import ladder
 
 compile_module = importlib.import_module("benchtwin.solver.compile")
 
