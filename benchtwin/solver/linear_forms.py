@@ -54,11 +54,12 @@ class LinearForms:
             return
         if unknown_vec is None:
             unknown_vec = ca.vertcat(*unknowns)
-        # only rows short enough to give a short form: one long row (a loop through
-        # every series segment) would colour the Jacobian below with 250 colours
+        # only rows short enough to give a short form (one long row, a loop through
+        # every series segment, would colour the Jacobian below with 250 colours) and
+        # with another unknown to compose (one with a single unknown is solved as before)
         width = np.diff(np.asarray(ca.jacobian_sparsity(res_vec[rows], unknown_vec)
                                    .T.colind()))
-        rows = [i for i, w in zip(rows, width) if w <= MAX_FORM_TERMS + 1]
+        rows = [i for i, w in zip(rows, width) if 1 < w <= MAX_FORM_TERMS + 1]
         if rows:
             # then the linear ones, by sparsity propagation (the Jacobian of every row
             # with a constant pivot, losses and heat balances, cost 1.9 s at 999 parts;
