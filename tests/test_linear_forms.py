@@ -51,13 +51,22 @@ def test_telescoping_chain_cancels_exactly():
 
 
 def test_unknown_free_part_is_an_atom_of_its_own():
-    T, h, g = ca.SX.sym("T"), ca.SX.sym("h"), ca.SX.sym("g")
-    lf = LinearForms(ca.vertcat(h - 3500.0 * (T - 273.15), g - 2.0 * h), [h, g], [0, 1])
+    T, h, k, g = ca.SX.sym("T"), ca.SX.sym("h"), ca.SX.sym("k"), ca.SX.sym("g")
+    # h + k = 3500 (T - 273.15) and g = 2 h: g's form carries the state part as one atom
+    lf = LinearForms(ca.vertcat(h + k - 3500.0 * (T - 273.15), g - 2.0 * h), [h, k, g],
+                     [0, 1])
     lf.forms[0] = lf.compose(0, 0)
-    form = lf.compose(1, 1)
-    assert form == {("b", 0): pytest.approx(-2.0)}  # g = 2 h = -2 (residual's free part)
-    f = ca.Function("f", [T], [lf.expression(form)])
-    assert float(f(300.0)) == pytest.approx(2 * 3500.0 * (300.0 - 273.15))
+    form = lf.compose(1, 2)
+    assert form == {("u", 1): pytest.approx(-2.0), ("b", 0): pytest.approx(-2.0)}
+    f = ca.Function("f", [T, k], [lf.expression(form)])
+    assert float(f(300.0, 0.0)) == pytest.approx(2 * 3500.0 * (300.0 - 273.15))
+    assert float(f(300.0, 1.0)) == pytest.approx(2 * 3500.0 * (300.0 - 273.15) - 2.0)
+
+
+def test_a_single_unknown_row_is_solved_as_before():
+    T, h = ca.SX.sym("T"), ca.SX.sym("h")
+    lf = LinearForms(ca.vertcat(h - 3500.0 * (T - 273.15)), [h], [0])
+    assert lf.compose(0, 0) is None
 
 
 def test_parameter_coefficients_and_nonlinear_rows_are_not_composed():
