@@ -102,7 +102,7 @@ def test_one_way_inflow_weight_is_the_inflow_and_stays_positive():
     eps = MIXING_FLOW_SMALL
     for s in (1e-2, 1.0, 30.0):  # kg/s supplied (m = -s)
         w = float(one_way_inflow_weight(-s, eps))
-        assert 0.0 <= w - s <= eps * eps / (2 * s) * 1.0000001
+        assert 0.0 <= w - s <= eps * eps / (2 * s) + 4e-16 * s  # to the rounding of s
     assert float(one_way_inflow_weight(0.0, eps)) == pytest.approx(eps)
     # never below eps, whatever the sign: a mean over such ports stays defined
     assert min(float(one_way_inflow_weight(m, eps)) for m in (-1.0, -1e-6, 1e-6, 1.0)) >= eps
