@@ -187,3 +187,18 @@ def test_side_by_side_tool_sets_each_value_and_restores_the_constant():
     # each system was built with its value: a fill cap of 1 keeps more unknowns algebraic
     assert nz1 > nz4
     assert d1 < 1e-3  # K: the same physics, integrated at rtol 1e-6
+
+
+def test_step_count_tool_restores_the_constant_and_counts_the_floor():
+    import importlib
+
+    import ladder_steps
+    compile_module = importlib.import_module("benchtwin.solver.compile")
+    before = compile_module.SUPPRESS_ALGEBRAIC
+    rows = ladder_steps.step_counts("benchtwin.solver.compile.SUPPRESS_ALGEBRAIC",
+                                    [True, False], components=47, rtols=(1e-6, 1e-8))
+    assert compile_module.SUPPRESS_ALGEBRAIC == before
+    for row in rows.values():
+        assert len(row) == 3 and all(steps > 10 and calls >= steps for steps, calls in row)
+    # a tighter tolerance takes more steps, in every model
+    assert all(a[0] < b[0] for a, b in zip(rows[1e-6], rows[1e-8]))

@@ -1,0 +1,91 @@
+"""IDAS's step counts on the ladder over a range of tolerances: a module constant of
+benchtwin at two or more values beside the floor of the same physics.
+
+    python benchmarks/ladder_steps.py MODULE.CONSTANT A B [--components 2999] [--one-way]
+                                      [--rtols 5e-7,8e-7,1e-6,1.25e-6,2e-6]
+
+e.g. ``python benchmarks/ladder_steps.py benchtwin.solver.structure.LINEAR_FORMS True
+False --one-way``: the sixth session's question (the one-way ladder at 2,999 components
+takes more steps with linear forms at every tolerance). One step count says little, as
+IDAS's step sequence moves with any change of the equations; a shift over a whole range
+of tolerances is a property of the formulation. Prints, per rtol (atol the same), the
+steps and residual calls of each value and of the floor (``handwritten_two_way`` for
+two-way parts, ``handwritten_loop`` for one-way parts).
+"""
+
+import argparse
+import ast
+import importlib
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import handwritten_loop  # noqa: E402
+import handwritten_two_way  # noqa: E402
+import ladder  # noqa: E402
+
+from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # noqa: E402
+
+T_END = 600.0
+GRID = np.linspace(0.0, T_END, 61)
+
+
+def _systems(target, values, components, one_way):
+    module_name, constant = target.rsplit(".", 1)
+    module = importlib.import_module(module_name)
+    old = getattr(module, constant)
+    n = ladder.branches_for(components)
+    out = []
+    try:
+        for value in values:
+            setattr(module, constant, value)
+            out.append(CompiledSystem(structure(flatten(
+                ladder.cooling_ladder(n, allow_flow_reversal=not one_way)))))
+    finally:
+        setattr(module, constant, old)
+    return n, out
+
+
+def step_counts(target, values, components=2999, one_way=False, rtols=(1e-6,)):
+    """``{rtol: [(steps, residual calls) per value..., floor's]}``."""
+    n, systems = _systems(target, values, components, one_way)
+    floor = (handwritten_loop.LadderLoopDAE if one_way else handwritten_two_way.LadderTwoWayDAE)(n)
+    rows = {}
+    for rtol in rtols:
+        row = []
+        for csys in systems:
+            Simulator(csys).simulate(T_END, t=GRID, inputs=ladder.LADDER_INPUTS, rtol=rtol,
+                                     atol=rtol)
+            s = csys.last_integrator_stats
+            row.append((s["nsteps"], s["nfevals"]))
+        F = floor.integrator(GRID, rtol, rtol)
+        floor.simulate(GRID, ladder.LADDER_INPUTS, rtol, rtol)
+        s = F.stats()
+        row.append((s["nsteps"], s["nfevals"]))
+        rows[rtol] = row
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("target", help="MODULE.CONSTANT, e.g. benchtwin.solver.structure.MAX_FILL")
+    ap.add_argument("values", nargs="+", help="Python literals")
+    ap.add_argument("--components", type=int, default=2999)
+    ap.add_argument("--one-way", action="store_true")
+    ap.add_argument("--rtols", default="5e-7,8e-7,1e-6,1.25e-6,2e-6")
+    args = ap.parse_args(argv)
+    values = [ast.literal_eval(v) for v in args.values]
+    rtols = [float(r) for r in args.rtols.split(",")]
+    rows = step_counts(args.target, values, args.components, args.one_way, rtols)
+    kind = "one-way" if args.one_way else "two-way"
+    print(f"ladder, {args.components} components, {kind}; steps (residual calls)")
+    print("    rtol  " + "".join(f"{args.target.rsplit('.', 1)[1]}={v!r:<12}"[:24].ljust(24)
+                             for v in values) + "floor")
+    for rtol, row in rows.items():
+        print(f"{rtol:8.2e}  " + "".join(f"{st:6d} ({fe:6d})".ljust(24) for st, fe in row))
+
+
+if __name__ == "__main__":
+    main()
