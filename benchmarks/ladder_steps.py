@@ -32,32 +32,33 @@ T_END = 600.0
 GRID = np.linspace(0.0, T_END, 61)
 
 
-def _systems(target, values, components, one_way):
+def step_counts(target, values, components=2999, one_way=False, rtols=(1e-6,)):
+    """``{rtol: [(steps, residual calls) per value..., floor's]}``. The constant holds its
+    value while its system is built and while it runs (a constant read when an
+    integrator is made takes effect too); the floor runs with the constant restored."""
     module_name, constant = target.rsplit(".", 1)
     module = importlib.import_module(module_name)
     old = getattr(module, constant)
     n = ladder.branches_for(components)
-    out = []
+    systems = []
     try:
         for value in values:
             setattr(module, constant, value)
-            out.append(CompiledSystem(structure(flatten(
+            systems.append(CompiledSystem(structure(flatten(
                 ladder.cooling_ladder(n, allow_flow_reversal=not one_way)))))
     finally:
         setattr(module, constant, old)
-    return n, out
-
-
-def step_counts(target, values, components=2999, one_way=False, rtols=(1e-6,)):
-    """``{rtol: [(steps, residual calls) per value..., floor's]}``."""
-    n, systems = _systems(target, values, components, one_way)
     floor = (handwritten_loop.LadderLoopDAE if one_way else handwritten_two_way.LadderTwoWayDAE)(n)
     rows = {}
     for rtol in rtols:
         row = []
-        for csys in systems:
-            Simulator(csys).simulate(T_END, t=GRID, inputs=ladder.LADDER_INPUTS, rtol=rtol,
-                                     atol=rtol)
+        for value, csys in zip(values, systems):
+            setattr(module, constant, value)
+            try:
+                Simulator(csys).simulate(T_END, t=GRID, inputs=ladder.LADDER_INPUTS,
+                                         rtol=rtol, atol=rtol)
+            finally:
+                setattr(module, constant, old)
             s = csys.last_integrator_stats
             row.append((s["nsteps"], s["nfevals"]))
         F = floor.integrator(GRID, rtol, rtol)
