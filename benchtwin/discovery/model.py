@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError, SimulationError
-from ..solver.compile import consistency_pass_scale, error_test_options
+from ..solver.compile import span_idas_options
 from ..solver.initialize import consistent_initial
 
 
@@ -248,8 +248,7 @@ class Trajectory:
             opts = {"reltol": self.rtol, "abstol": self.atol, "max_num_steps": MAX_STEPS}
             if solver == "idas":
                 opts["calc_ic"] = True
-                opts.update(consistency_pass_scale(grid))
-                opts.update(error_test_options(c.index_reduced))
+                opts.update(span_idas_options(grid, c.index_reduced))
             F = ca.integrator("span", solver, c.span_dae, 0.0, list(grid[1:]), opts)
             cache[key] = F
         return F

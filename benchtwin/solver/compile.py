@@ -348,8 +348,7 @@ class CompiledSystem:
                             nonlinear_solver_iteration="functional")
             if solver == "idas":
                 opts["calc_ic"] = bool(calc_ic)
-                opts.update(consistency_pass_scale(grid))
-                opts.update(error_test_options(self.index_reduced))
+                opts.update(span_idas_options(grid, self.index_reduced))
                 # atol is in the units of the states; an algebraic unknown's is atol times
                 # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
                 # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
@@ -430,6 +429,13 @@ def consistency_pass_scale(grid):
     if len(grid) < 2 or not grid[1] > grid[0]:
         return {}
     return {"first_time": min(float(grid[1] - grid[0]), CONSISTENCY_PASS_TIME)}
+
+
+def span_idas_options(grid, index_reduced=False):
+    """The IDAS options every integrator of ``span_dae`` takes (the simulator's and the
+    discovery model's): the consistency pass's time scale for the normalized ``grid`` and
+    the error test (see :func:`consistency_pass_scale`, :func:`error_test_options`)."""
+    return {**consistency_pass_scale(grid), **error_test_options(index_reduced)}
 
 
 def _integrator(solver, dae, grid, opts, prebuilt):

@@ -151,7 +151,7 @@ class LinearForms:
                 total = acc if positive else ca.SX.unary(ca.OP_NEG, acc)
             else:
                 total = ca.SX.binary(ca.OP_ADD if positive else ca.OP_SUB, total, acc)
-        return ca.SX(0.0) if total is None else total
+        return total
 
 
 def _accumulate(out, atom, v):

@@ -492,8 +492,7 @@ class _FillTracker:
             # (kept algebraic, it would carry the same dependencies in its own row)
             cap = max(cap, MAX_SINGLE_USE_FILL)
         if dependencies is not None:
-            n_states = sum(1 for j in dependencies if j < 0)
-            if len(dependencies) - n_states > cap or n_states > MAX_STATE_FILL:
+            if _too_wide(dependencies, cap):
                 return False
             self._pending = dependencies
             return True
@@ -507,10 +506,7 @@ class _FillTracker:
                     else:
                         out |= d
             out.update(-1 - k for k in self.state_rows[i])
-            n_states = sum(1 for j in out if j < 0)
-            # chains of algebraic unknowns are what fills the Jacobian in; a sum over
-            # many states (the torques of 16 cylinders on one crankshaft) is one dense row
-            if len(out) - n_states > cap or n_states > MAX_STATE_FILL:
+            if _too_wide(out, cap):
                 return False
         self._pending = out
         return True
@@ -518,6 +514,15 @@ class _FillTracker:
     def solve(self, b):
         for j in b.unknowns:
             self.deps[j] = self._pending
+
+
+def _too_wide(dependencies, cap):
+    """Would an expression with these ``dependencies`` (kept unknowns, and states as
+    ``-1 - k``) fill the Jacobian in? Chains of algebraic unknowns are what fills it; a
+    sum over many states (the torques of 16 cylinders on one crankshaft) is one dense
+    row, allowed up to :data:`MAX_STATE_FILL`."""
+    n_states = sum(1 for j in dependencies if j < 0)
+    return len(dependencies) - n_states > cap or n_states > MAX_STATE_FILL
 
 
 class _Pair(Block):
@@ -585,7 +590,7 @@ def _torn(blocks, rows, res, unknowns, param_h, pivots):
                 yield _Pair(pairs[j][0], j, pairs[j][1])
 
 
-def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec=None):
+def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec):
     """Explicit solutions of every scalar pair (equation i, unknown j) the passes may use.
 
     Returns ``{(i, j): (([v], [expr]), kind)}`` with kind 'constant' or 'parameter' for
@@ -611,8 +616,6 @@ def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec=None
         batch[1].add(j)
         batch[2].update(used - {j})
     out = {}
-    if unknown_vec is None:
-        unknown_vec = _vec(unknowns)
     for members, _, _ in batches:
         # rows picked from the residual and unknown vectors in C++, not rebuilt from lists
         fs = res_vec[[i for i, _ in members]]
