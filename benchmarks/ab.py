@@ -16,6 +16,7 @@ integrator) too, as each system's runs set it again.
 
 import argparse
 import ast
+import contextlib
 import importlib
 import os
 import statistics
@@ -41,7 +42,7 @@ def _target(path):
     return module, name
 
 
-def _value(text):
+def parse_value(text):
     """A Python literal (True, 4, 1e-3, 'qr'), else the text itself."""
     try:
         return ast.literal_eval(text)
@@ -49,34 +50,52 @@ def _value(text):
         return text
 
 
+@contextlib.contextmanager
+def holding(path, value):
+    """The module constant at dotted ``path`` set to ``value`` inside the block, restored
+    after it."""
+    module, name = _target(path)
+    original = getattr(module, name)
+    setattr(module, name, value)
+    try:
+        yield
+    finally:
+        setattr(module, name, original)
+
+
+def ladder_systems(path, values, components, one_way=False):
+    """The ladder of about ``components`` components built once per value of the constant
+    at ``path`` (a ``Simulator`` each), the constant restored after each build."""
+    n = ladder.branches_for(components)
+    sims = []
+    for v in values:
+        with holding(path, v):
+            sims.append(Simulator(CompiledSystem(structure(flatten(ladder.cooling_ladder(
+                n, allow_flow_reversal=not one_way))))))
+    return sims
+
+
 def compare(path, values, components=999, one_way=False, repeats=7, rtol=1e-6):
     """Per value: ``(value, median simulate time in s, (IDAS steps, residual calls), largest
     final-state difference to the first value's run in K, algebraic unknowns)``."""
-    module, name = _target(path)
-    original = getattr(module, name)
-    n = ladder.branches_for(components)
     grid = np.linspace(0.0, T_END, N_OUT)
-    runs = []
-    try:
-        for v in values:
-            setattr(module, name, v)
-            c = CompiledSystem(structure(flatten(ladder.cooling_ladder(
-                n, allow_flow_reversal=not one_way))))
-            sim = Simulator(c)
-            runs.append((v, sim, sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS,
-                                              rtol=rtol, atol=rtol)))
-        times = [[] for _ in values]
-        counters = [None] * len(values)
-        for _ in range(repeats):
-            for k, (v, sim, _) in enumerate(runs):
-                setattr(module, name, v)
-                t0 = time.perf_counter()
-                sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
-                times[k].append(time.perf_counter() - t0)
-                st = sim.c.last_integrator_stats
-                counters[k] = (st["nsteps"], st["nfevals"])
-    finally:
-        setattr(module, name, original)
+
+    def simulate(v, sim):
+        with holding(path, v):  # a constant read when an integrator is made counts too
+            return sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=rtol,
+                                atol=rtol)
+
+    runs = [(v, sim, simulate(v, sim))
+            for v, sim in zip(values, ladder_systems(path, values, components, one_way))]
+    times = [[] for _ in values]
+    counters = [None] * len(values)
+    for _ in range(repeats):
+        for k, (v, sim, _) in enumerate(runs):
+            t0 = time.perf_counter()
+            simulate(v, sim)
+            times[k].append(time.perf_counter() - t0)
+            st = sim.c.last_integrator_stats
+            counters[k] = (st["nsteps"], st["nfevals"])
     first = runs[0][2]
     paths = runs[0][1].c.info.x_paths
     return [(v, statistics.median(t), cnt, max(abs(r.final(p) - first.final(p)) for p in paths),
@@ -92,7 +111,7 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--rtol", type=float, default=1e-6)
     a = ap.parse_args(argv)
-    values = [_value(v) for v in a.values]
+    values = [parse_value(v) for v in a.values]
     rows = compare(a.constant, values, a.components, a.one_way, a.repeats, a.rtol)
     base = rows[0][1]
     print(f"ladder, {ladder.ladder_components(ladder.branches_for(a.components))} components"

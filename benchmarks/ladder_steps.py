@@ -14,52 +14,35 @@ two-way parts, ``handwritten_loop`` for one-way parts).
 """
 
 import argparse
-import ast
-import importlib
 import os
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ab  # noqa: E402
 import handwritten_loop  # noqa: E402
 import handwritten_two_way  # noqa: E402
 import ladder  # noqa: E402
 
-from benchtwin.solver import CompiledSystem, Simulator, flatten, structure  # noqa: E402
-
-T_END = 600.0
-GRID = np.linspace(0.0, T_END, 61)
+T_END = ab.T_END
+GRID = np.linspace(0.0, T_END, ab.N_OUT)  # the grid ab.py and run.py simulate on
 
 
 def step_counts(target, values, components=2999, one_way=False, rtols=(1e-6,)):
     """``{rtol: [(steps, residual calls) per value..., floor's]}``. The constant holds its
     value while its system is built and while it runs (a constant read when an
     integrator is made takes effect too); the floor runs with the constant restored."""
-    module_name, constant = target.rsplit(".", 1)
-    module = importlib.import_module(module_name)
-    old = getattr(module, constant)
+    sims = ab.ladder_systems(target, values, components, one_way)
     n = ladder.branches_for(components)
-    systems = []
-    try:
-        for value in values:
-            setattr(module, constant, value)
-            systems.append(CompiledSystem(structure(flatten(
-                ladder.cooling_ladder(n, allow_flow_reversal=not one_way)))))
-    finally:
-        setattr(module, constant, old)
     floor = (handwritten_loop.LadderLoopDAE if one_way else handwritten_two_way.LadderTwoWayDAE)(n)
     rows = {}
     for rtol in rtols:
         row = []
-        for value, csys in zip(values, systems):
-            setattr(module, constant, value)
-            try:
-                Simulator(csys).simulate(T_END, t=GRID, inputs=ladder.LADDER_INPUTS,
-                                         rtol=rtol, atol=rtol)
-            finally:
-                setattr(module, constant, old)
-            s = csys.last_integrator_stats
+        for value, sim in zip(values, sims):
+            with ab.holding(target, value):
+                sim.simulate(T_END, t=GRID, inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
+            s = sim.c.last_integrator_stats
             row.append((s["nsteps"], s["nfevals"]))
         F = floor.integrator(GRID, rtol, rtol)
         floor.simulate(GRID, ladder.LADDER_INPUTS, rtol, rtol)
@@ -77,13 +60,13 @@ def main(argv=None):
     ap.add_argument("--one-way", action="store_true")
     ap.add_argument("--rtols", default="5e-7,8e-7,1e-6,1.25e-6,2e-6")
     args = ap.parse_args(argv)
-    values = [ast.literal_eval(v) for v in args.values]
+    values = [ab.parse_value(v) for v in args.values]
     rtols = [float(r) for r in args.rtols.split(",")]
     rows = step_counts(args.target, values, args.components, args.one_way, rtols)
     kind = "one-way" if args.one_way else "two-way"
     print(f"ladder, {args.components} components, {kind}; steps (residual calls)")
-    print("    rtol  " + "".join(f"{args.target.rsplit('.', 1)[1]}={v!r:<12}"[:24].ljust(24)
-                             for v in values) + "floor")
+    name = args.target.rsplit(".", 1)[1]
+    print("    rtol  " + "".join(f"{(name + '=' + repr(v))[:23]:<24}" for v in values) + "floor")
     for rtol, row in rows.items():
         print(f"{rtol:8.2e}  " + "".join(f"{st:6d} ({fe:6d})".ljust(24) for st, fe in row))
 
