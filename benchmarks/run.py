@@ -93,6 +93,14 @@ def ladder_case(components, repeats, with_scipy, one_way=False, scipy_repeats=No
     t["simulate"] = median_time(run, repeats)
     new = {"rad0.UA": 1500.0, "pump.H0": 13.0}
     t["resimulate_new_params"] = median_time(lambda: run(new), repeats)
+    # the same structured DAE compiled with every other parameter evaluated into the
+    # equations (tunable: only the re-sim's two), as a hand-written model has them
+    t["evaluated_compile"], ev = clock(lambda: CompiledSystem(csys.sdae, tunable=list(new)))
+    t["evaluated_compile"] += clock(
+        lambda: ev.integrator((grid - grid[0]) / T_END, RTOL, ATOL))[0]
+    ev_sim = Simulator(ev)
+    t["simulate_evaluated"] = median_time(lambda: ev_sim.simulate(
+        T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=RTOL, atol=ATOL), repeats)
     # hand-written CasADi: build (expressions and integrator), then simulate
     ref = None
     try:
@@ -278,7 +286,10 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
               f"scipy/bt {fmt(ratio(sc, r['simulate']), '.1f')} (scipy "
               f"{r.get('scipy_model', '-')}, within {fmt(r.get('diff_scipy_K'), '.1e')} K of "
               f"{'hw where coolant flows' if r.get('one_way') else 'hw2 on every state'}), "
-              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K" + two_way)
+              f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K" + two_way
+              + f"; parameters evaluated (tunable: the re-sim's two) "
+              f"{fmt(ratio(r.get('simulate_evaluated'), r.get('handwritten_loop_simulate' if r.get('one_way') else 'handwritten_two_way_simulate')), '.2f')}"
+              f" of the {'loop-form' if r.get('one_way') else 'two-way'} floor")
     for r in erows:
         print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
               f"{r['simulate'] / r['handwritten_simulate']:.2f} (BDF), "
@@ -294,14 +305,17 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
 def _ladder_table(title, lrows, slope):
     """One ladder table; two-way rows add the two-way floor's columns (hw2), one-way rows
     the loop-form floor's (hwL); ``dT sp`` is scipy's final-state difference to the floor
-    of its physics (one-way: hw where coolant flows; two-way: hw2 on every state)."""
+    of its physics (one-way: hw where coolant flows; two-way: hw2 on every state);
+    ``sim ev`` the same DAE compiled with every parameter but the re-sim's two evaluated
+    into the equations (``tunable``), ``ev/floor`` its ratio to the floor of its physics
+    (hw2 two-way, hwL one-way)."""
     print(f"\n{title} (median simulate of repeats; seconds)")
     two_way = any(not r.get("one_way") for r in lrows)
     one_way = any(r.get("one_way") for r in lrows)
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
             "dT hw [K]", "starved") + (("hw2 sim", "bt/hw2", "dT hw2") if two_way else ()) \
-        + (("hwL sim", "bt/hwL") if one_way else ()) + ("dT sp",)
+        + (("hwL sim", "bt/hwL") if one_way else ()) + ("dT sp", "sim ev", "ev/floor")
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
@@ -319,7 +333,10 @@ def _ladder_table(title, lrows, slope):
             fmt(ratio(r["simulate"], r.get("handwritten_simulate")), ".2f"),
             fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
             fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2 + hwl
-            + (fmt(r.get("diff_scipy_K"), ".1e"),)))
+            + (fmt(r.get("diff_scipy_K"), ".1e"), fmt(r.get("simulate_evaluated")),
+               fmt(ratio(r.get("simulate_evaluated"), r.get(
+                   "handwritten_loop_simulate" if r.get("one_way") else
+                   "handwritten_two_way_simulate")), ".2f"))))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
 
 

@@ -19,8 +19,9 @@ __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "Fla
            "StructuredDAE", "build", "simulate", "steady_state"]
 
 
-def build(system, compile_c=False, merge_common=None, keep_potentials=False):
-    """Flatten, analyse and compile ``system``; cached on the system object.
+def build(system, compile_c=False, merge_common=None, keep_potentials=False, tunable=None):
+    """Flatten, analyse and compile ``system``; cached on the system object, per set of
+    options.
 
     ``compile_c=True`` also generates and compiles C code for the DAE through
     CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
@@ -29,31 +30,41 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False):
     slower residuals. ``keep_potentials=True`` keeps the network potentials
     (pressures) algebraic: 10-30 % slower steps, robust at rtol 1e-10 on large
     networks; a simulation that fails without it rebuilds with it by itself.
+    ``tunable`` (parameter paths, or component paths for all of their parameters):
+    only these stay symbols that a run may change; every other parameter is
+    evaluated into the equations at its value, as Modelica tools do with
+    ``Evaluate=true`` (see :class:`CompiledSystem`). ``None`` (the default): every
+    parameter is tunable.
     """
-    cached = system.__dict__.get("_compiled")
+    key = (merge_common, bool(keep_potentials),
+           None if tunable is None else frozenset([tunable] if isinstance(tunable, str)
+                                                  else tunable))
+    builds = system.__dict__.setdefault("_compiled", {})
+    cached = builds.get(key)
     if cached is None:
         for child in system.children.values():
             child.check_balance()
         cached = CompiledSystem(structure(flatten(system), merge_common=merge_common,
-                                          keep_potentials=keep_potentials))
-        system.__dict__["_compiled"] = cached
+                                          keep_potentials=keep_potentials), tunable=tunable)
+        builds[key] = cached
     if compile_c and getattr(cached, "compiled_library", None) is None:
         cached.compile_c()
     return cached
 
 
-def simulate(system, t_end, compile_c=False, **kw):
+def simulate(system, t_end, compile_c=False, tunable=None, **kw):
     """Simulate ``system`` (a Component or a CompiledSystem); see :meth:`Simulator.simulate`.
 
     ``compile_c=True`` integrates with C code generated and compiled through
-    CasADi (see :func:`build`).
+    CasADi, ``tunable`` evaluates every other parameter into the equations (see
+    :func:`build`; a CompiledSystem keeps what it was built with).
     """
     if isinstance(system, CompiledSystem):
         csys = system
         if compile_c and getattr(csys, "compiled_library", None) is None:
             csys.compile_c()
     else:
-        csys = build(system, compile_c=compile_c)
+        csys = build(system, compile_c=compile_c, tunable=tunable)
     return Simulator(csys).simulate(t_end, **kw)
 
 

@@ -76,19 +76,73 @@ class SystemInfo:
     alg_origins: list       # EquationInfo
     stats: dict = field(default_factory=dict)
     bounds: list = field(default_factory=list)  # (path, min, max, nominal, owner path)
+    #: indices of the parameters evaluated into the equations at build (``tunable``)
+    evaluated: frozenset = field(default_factory=frozenset)
 
     def check_parameter(self, k, value):
-        """Range-check parameter ``k``; returns the value as float."""
+        """Range-check parameter ``k`` and check that it may change (see
+        :meth:`check_tunable`); returns the value as float."""
         owner, name, unit, lo, hi = self.p_ranges[k]
         try:
             value = float(value)
         except (TypeError, ValueError):
             raise ParameterRangeError(f"{owner}: {name} must be a number, got {value!r}") from None
+        self.check_tunable(k, value)
         if not (lo <= value <= hi):
             raise ParameterRangeError(
                 f"{owner}: {name} must be in [{lo}, {hi}] {unit}, got {value}",
                 hint=f"pass a value of {name} within its valid range")
         return value
+
+
+    def check_tunable(self, k, value=None):
+        """Raise :class:`InputError` if parameter ``k`` was evaluated into the equations
+        when the system was built (``tunable``) and ``value`` differs from the value it was
+        evaluated at (``None``: any use that would vary it, such as calibration)."""
+        if k not in getattr(self, "evaluated", ()):
+            return
+        built = float(self.p_values[k])
+        if value is not None and float(value) == built:
+            return
+        owner, name, unit = self.p_ranges[k][:3]
+        raise InputError(
+            f"{owner}: {name} was evaluated into the equations when the system was built "
+            f"(at {built:g} {unit}); it cannot change without a rebuild",
+            hint=f"build with {self.p_paths[k]!r} in tunable=[...], or with tunable=None "
+                 "(every parameter a symbol)")
+
+
+def evaluated_parameters(info, tunable):
+    """Indices of the parameters a build evaluates into its equations: every parameter
+    (not a discrete, which events set) that ``tunable`` does not name, by its own path or
+    the path of a component above it. ``tunable=None``: none."""
+    if tunable is None:
+        return frozenset()
+    wanted = {tunable} if isinstance(tunable, str) else set(tunable)
+    paths = info.p_paths[:info.n_parameters]
+    kept, named = set(), set()
+    for k, path in enumerate(paths):
+        prefix = path
+        while True:
+            if prefix in wanted:
+                kept.add(k)
+                named.add(prefix)
+                break
+            if "." not in prefix:
+                break
+            prefix = prefix.rsplit(".", 1)[0]
+    unknown = sorted(wanted - named - set(info.p_paths[info.n_parameters:]))
+    if unknown:
+        import difflib
+        owners = {p.rsplit(".", 1)[0] for p in paths if "." in p}
+        close = difflib.get_close_matches(unknown[0], sorted(set(paths) | owners), n=4)
+        raise InputError(
+            f"tunable names no parameter of the model, nor a component with parameters: "
+            f"{', '.join(map(repr, unknown))}"
+            + (f"; did you mean {', '.join(close)}?" if close else ""),
+            hint="name parameters by path (see `benchtwin check`), or components to keep "
+                 "all of their parameters tunable")
+    return frozenset(range(len(paths))) - kept
 
 
 def system_info(s):
@@ -139,6 +193,20 @@ LINEAR_SOLVER = "qr"
 class CompiledSystem:
     """The DAE as CasADi ``Function`` objects.
 
+    Parameters
+    ----------
+    sdae : StructuredDAE
+    tunable : iterable of str, optional
+        The parameters a run may change without a rebuild, by path (``"rad0.UA"``) or by
+        the path of a component, for all of its parameters (``"rad0"``). Every other
+        parameter is evaluated into the equations the integrators call, at its value, as
+        Modelica tools do with ``Evaluate=true``: CasADi folds it into constants and drops
+        the terms it zeroes, so each residual costs fewer operations (the 1,000-component
+        cooling ladder: 36.1k -> 32.6k two-way, 21.2k -> 17.7k one-way) and the same
+        trajectories follow. Changing an evaluated parameter raises :class:`InputError`
+        naming it. ``None`` (the default): every parameter is tunable. Discrete
+        parameters, which events set, are always kept.
+
     Attributes
     ----------
     dae : Function (x, z, p, u, t) -> (ode, alg)
@@ -147,9 +215,12 @@ class CompiledSystem:
     z_init : Function (x, z, p, u, t) -> z_guess, start guesses refined (see StructuredDAE.z_init)
     """
 
-    def __init__(self, sdae):
+    def __init__(self, sdae, tunable=None):
         self.sdae = sdae
         self.info = system_info(sdae)
+        #: indices of the parameters evaluated into the equations (see ``tunable``)
+        self.info.evaluated = evaluated_parameters(self.info, tunable)
+        self.tunable = tunable
         #: index reduction made states algebraic (dummy states): IDAS tests their error
         self.index_reduced = bool(sdae.stats.get("dummy_derivatives"))
         s = sdae
@@ -179,13 +250,19 @@ class CompiledSystem:
             f = ca.Function("update", ins, [_vec(list(ev.update.values())),
                                            _vec(list(ev.reinit.values()))], names, ["p_new", "x_new"])
             self.event_updates.append((pk, xk, f))
+        # what an event sets stays a symbol, whatever ``tunable`` says
+        self.info.evaluated = self.info.evaluated.difference(
+            k for pk, _, _ in self.event_updates for k in pk)
         self._integrators = {}
         # normalized-time DAE for the span integrators
         tau = ca.SX.sym("tau")
         t0, dt = ca.SX.sym("t0"), ca.SX.sym("dt")
         u0, u1 = ca.SX.sym("u0", self.nu), ca.SX.sym("u1", self.nu)
         u_tau = u0 + tau * (u1 - u0)
-        ode, alg = self.dae(self.x, self.z, self.p, u_tau, t0 + tau * dt)
+        # evaluated parameters enter as numbers: CasADi folds them into constants and
+        # drops terms they zero (an elevation of 0 m, a heat input of 0 W)
+        ode, alg = self.dae(self.x, self.z, self._parameters_in_equations(), u_tau,
+                            t0 + tau * dt)
         d_sym = d_val = ca.SX(0, 1)
         if HOIST_PARAMETERS:
             (ode, alg), (d_sym, d_val) = _hoist_parameters([ode, alg], self.p)
@@ -196,6 +273,16 @@ class CompiledSystem:
             "span_dae", [tau, self.x, self.z, ca.vertcat(self.p, d_sym, u0, u1, t0, dt),
                          ca.SX(0, 1)],
             [dt * ode, alg, ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
+
+    def _parameters_in_equations(self):
+        """``p`` as the span DAE sees it: the symbols, the evaluated ones replaced by
+        their values."""
+        evaluated = sorted(self.info.evaluated)
+        if not evaluated:
+            return self.p
+        p = ca.SX(self.p)
+        p[evaluated] = ca.DM(np.asarray(self.info.p_values, dtype=float)[evaluated])
+        return p
 
     def span_parameters(self, p, u_a, u_b, t0, span):
         """The ``p`` input of ``span_dae`` and its integrators: ``[p, derived(p), u_a,
@@ -277,7 +364,7 @@ class CompiledSystem:
         state.update(info=self.info, output_paths=self.output_paths,
                      event_updates=self.event_updates,
                      sizes=(self.nx, self.nz, self.np, self.nu),
-                     index_reduced=self.index_reduced)
+                     index_reduced=self.index_reduced, tunable=self.tunable)
         return state
 
     def __setstate__(self, state):
@@ -288,6 +375,7 @@ class CompiledSystem:
         self.event_updates = state["event_updates"]
         self.nx, self.nz, self.np, self.nu = state["sizes"]
         self.index_reduced = state.get("index_reduced", False)
+        self.tunable = state.get("tunable")
         self.sdae = None
         self._maps = {}
         self.x = ca.SX.sym("x", self.nx)

@@ -125,7 +125,8 @@ class Simulator:
             from .compile import CompiledSystem
             from .structure import structure
             robust = CompiledSystem(structure(sdae.flat, sdae.stats.get("merged_common"),
-                                              keep_potentials=True))
+                                              keep_potentials=True),
+                                    tunable=getattr(self.c, "tunable", None))
             self.c._robust_compiled = robust
         if robust.nz == self.c.nz:
             return None  # nothing was substituted into a potential: the same system
