@@ -308,17 +308,19 @@ def _ladder_table(title, lrows, slope):
     of its physics (one-way: hw where coolant flows; two-way: hw2 on every state);
     ``sim ev`` the same DAE compiled with every parameter but the re-sim's two evaluated
     into the equations (``tunable``), ``ev/floor`` its ratio to the floor of its physics
-    (hw2 two-way, hwL one-way)."""
+    (hw2 two-way, hwL one-way); ``fl build`` that floor's build (its CasADi expressions
+    and integrator), ``B/fl`` benchtwin's build over it."""
     print(f"\n{title} (median simulate of repeats; seconds)")
     two_way = any(not r.get("one_way") for r in lrows)
     one_way = any(r.get("one_way") for r in lrows)
     head = ("comp", "x", "z", "construct", "flatten", "structure", "functions", "integr",
             "BUILD", "1st sim", "sim", "re-sim", "hw sim", "scipy", "bt/hw", "scipy/bt",
             "dT hw [K]", "starved") + (("hw2 sim", "bt/hw2", "dT hw2") if two_way else ()) \
-        + (("hwL sim", "bt/hwL") if one_way else ()) + ("dT sp", "sim ev", "ev/floor")
+        + (("hwL sim", "bt/hwL") if one_way else ()) + ("dT sp", "sim ev", "ev/floor", "fl build", "B/fl")
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
+        floor = "handwritten_loop" if r.get("one_way") else "handwritten_two_way"
         hw2 = (fmt(r.get("handwritten_two_way_simulate")),
                fmt(ratio(r["simulate"], r.get("handwritten_two_way_simulate")), ".2f"),
                fmt(r.get("diff_handwritten_two_way_K"), ".1e")) if two_way else ()
@@ -334,9 +336,9 @@ def _ladder_table(title, lrows, slope):
             fmt(ratio(sc, r["simulate"]), ".2f"), fmt(r.get("diff_handwritten_K"), ".1e"),
             fmt(r.get("diff_handwritten_starved_K"), ".1e")) + hw2 + hwl
             + (fmt(r.get("diff_scipy_K"), ".1e"), fmt(r.get("simulate_evaluated")),
-               fmt(ratio(r.get("simulate_evaluated"), r.get(
-                   "handwritten_loop_simulate" if r.get("one_way") else
-                   "handwritten_two_way_simulate")), ".2f"))))
+               fmt(ratio(r.get("simulate_evaluated"), r.get(floor + "_simulate")), ".2f"),
+               fmt(r.get(floor + "_build")),
+               fmt(ratio(r["build"], r.get(floor + "_build")), ".1f"))))
     print(f"fitted build-time exponent (components >= 99): {slope:.2f}")
 
 
