@@ -202,3 +202,14 @@ def test_step_count_tool_restores_the_constant_and_counts_the_floor():
         assert len(row) == 3 and all(steps > 10 and calls >= steps for steps, calls in row)
     # a tighter tolerance takes more steps, in every model
     assert all(a[0] < b[0] for a, b in zip(rows[1e-6], rows[1e-8]))
+
+
+def test_step_count_tool_times_each_run_beside_the_floor(capsys):
+    import ladder_steps
+    rows = ladder_steps.step_counts("benchtwin.solver.structure.LINEAR_FORMS", [True],
+                                    components=47, rtols=(1e-6,), repeats=2)
+    (ours, floor), = rows.values()
+    assert len(ours) == len(floor) == 3 and ours[2] > 0 and floor[2] > 0
+    ladder_steps.main(["benchtwin.solver.structure.LINEAR_FORMS", "True", "--components", "47",
+                       "--rtols", "1e-6,2e-6", "--time", "1"])
+    assert "geometric mean of the time ratios to the floor" in capsys.readouterr().out
