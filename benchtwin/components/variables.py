@@ -63,7 +63,8 @@ def owner_name(owner):
 
 
 class Parameter(Declaration):
-    """A constant of the model, changeable between runs without a rebuild.
+    """A constant of the model, changeable between runs without a rebuild (unless a build
+    evaluated it into its equations: see ``tunable`` of :class:`CompiledSystem`).
 
     Parameters
     ----------
