@@ -101,6 +101,9 @@ def test_build_caches_one_system_per_set_of_options():
     every, one = bt.build(s), bt.build(s, tunable=["rad0.UA"])
     assert every is not one and not every.info.evaluated and one.info.evaluated
     assert bt.build(s, tunable=["rad0.UA"]) is one and bt.build(s) is every
+    # the default merge_common is merging: a study's explicit merge_common=True reuses it
+    assert bt.build(s, merge_common=True) is every
+    assert bt.build(s, merge_common=False) is not every
 
 
 def test_calibration_refuses_an_evaluated_parameter_and_fits_a_tunable_one():

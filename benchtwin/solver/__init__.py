@@ -36,7 +36,9 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
     ``Evaluate=true`` (see :class:`CompiledSystem`). ``None`` (the default): every
     parameter is tunable.
     """
-    key = (merge_common, bool(keep_potentials),
+    from .structure import USE_CSE  # read now: a test or benchmark may have changed it
+    merge = USE_CSE if merge_common is None else merge_common
+    key = (bool(merge), bool(keep_potentials),
            None if tunable is None else frozenset([tunable] if isinstance(tunable, str)
                                                   else tunable))
     builds = system.__dict__.setdefault("_compiled", {})
