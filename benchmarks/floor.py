@@ -14,7 +14,7 @@ from ladder import LADDER, LADDER_INPUTS, T0, final_states
 
 # the sparse solver benchtwin's IDAS uses, and its error test (states only): the floors
 # run with benchtwin's integrator settings (the error test changes none of their steps)
-from benchtwin.solver.compile import LINEAR_SOLVER, error_test_options
+from benchtwin.solver.compile import LINEAR_SOLVER, error_test_options, state_tolerance_scale
 
 
 def ladder_states(n):
@@ -56,7 +56,9 @@ class LadderFloor:
         cache = self.__dict__.setdefault("_cache", {})
         key = (tuple(grid), rtol, atol)
         if key not in cache:
-            opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 100000,
+            # benchtwin's error test: the states' RMS (see state_tolerance_scale)
+            k = state_tolerance_scale(self.nx, self.nz)
+            opts = {"reltol": rtol * k, "abstol": atol * k, "max_num_steps": 100000,
                     "linear_solver": LINEAR_SOLVER, "calc_ic": True, **error_test_options()}
             cache[key] = ca.integrator(self.integrator_name, "idas", self.dae, grid[0],
                                        list(grid[1:]), opts)

@@ -4,7 +4,9 @@ Which unknowns stay algebraic is structure's choice; with them in the error test
 choice set the step size (kept enthalpies, referenced to 273.15 K, are held to a relative
 tolerance five times a temperature's). On the states alone the run must take fewer steps
 and be as accurate, measured against a tight reference; a DAE whose index was reduced
-keeps its dummy states, states of the model, in the test.
+keeps its dummy states, states of the model, in the test. The tolerances are scaled
+(``compile.STATE_RMS_TOLERANCE``) so that the test bounds the states' RMS: the number of
+algebraic unknowns must not loosen it.
 """
 
 import importlib
@@ -36,7 +38,7 @@ def test_states_only_takes_fewer_steps_at_the_same_accuracy(monkeypatch):
     reference, _ = _ladder_run(False, 1e-11, monkeypatch)
     tested, steps_tested = _ladder_run(False, 1e-8, monkeypatch)
     states_only, steps = _ladder_run(True, 1e-8, monkeypatch)
-    assert steps < 0.9 * steps_tested   # 198 against 265 steps (47 components)
+    assert steps < 0.9 * steps_tested   # 202 against 265 steps (47 components)
     err_tested = np.max(np.abs(tested - reference))
     err = np.max(np.abs(states_only - reference))
     assert err < 1e-4                   # K, over the whole 600 s warm-up
@@ -79,3 +81,41 @@ def test_dummy_states_stay_in_the_error_test(monkeypatch, reduced):
         assert not csys.index_reduced
         Simulator(csys).simulate(10.0, dt=1.0, inputs=ladder.LADDER_INPUTS)
     assert made and made[-1]["suppress_algebraic"] is (not reduced)
+
+
+class _Cooling(Component):
+    """C dT/dt = -G (T - T_a), and ``m`` unknowns y_k with y_k^3 + y_k = T / 300 + k:
+    implicit, so they stay algebraic, and they do not feed back into T."""
+
+    def __init__(self, name, m):
+        super().__init__(name)
+        self.T = self.variable("T", start=400.0, unit="K")
+        self.y = [self.variable(f"y{k}", start=1.0) for k in range(m)]
+
+    def equations(self):
+        from benchtwin import der
+        return [1000.0 * der(self.T) == -10.0 * (self.T - 300.0)] + \
+            [y ** 3 + y == self.T / 300.0 + k for k, y in enumerate(self.y)]
+
+
+def _cooling_run(m, monkeypatch, state_rms=True):
+    monkeypatch.setattr(compile_module, "STATE_RMS_TOLERANCE", state_rms)
+    s = Component("body")
+    s.add(_Cooling("c", m))
+    csys = CompiledSystem(structure(flatten(s)))
+    assert (csys.nx, csys.nz) == (1, m)
+    res = Simulator(csys).simulate(500.0, t=np.linspace(0.0, 500.0, 11), rtol=1e-6, atol=1e-6)
+    exact = 300.0 + 100.0 * np.exp(-res.t / 100.0)
+    return csys.last_integrator_stats["nsteps"], np.max(np.abs(res["c.T"] - exact))
+
+
+def test_the_error_test_does_not_loosen_with_the_number_of_algebraic_unknowns(monkeypatch):
+    # IDAS's masked norm divides by nx + nz: unscaled, 40 idle algebraic unknowns loosen
+    # the test on T by sqrt(41); scaled, rtol bounds the states' RMS whatever nz is
+    one, err_one = _cooling_run(1, monkeypatch)
+    forty, err_forty = _cooling_run(40, monkeypatch)
+    assert forty == one                               # the same run: 61 steps
+    assert err_forty == pytest.approx(err_one, rel=1e-6)
+    assert err_one < 5e-4                             # K, of 100 K decaying, rtol 1e-6
+    loose, err_loose = _cooling_run(40, monkeypatch, state_rms=False)
+    assert loose < 0.85 * forty and err_loose > 3 * err_forty   # 48 steps, 8x the error

@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError, SimulationError
-from ..solver.compile import span_idas_options
+from ..solver.compile import span_idas_options, state_tolerance_scale
 from ..solver.initialize import consistent_initial
 
 
@@ -257,6 +257,8 @@ class Trajectory:
             if solver == "idas":
                 opts["calc_ic"] = True
                 opts.update(span_idas_options(grid, c.index_reduced))
+                k = state_tolerance_scale(c.nx, c.nz, c.index_reduced)
+                opts.update(reltol=self.rtol * k, abstol=self.atol * k)
             F = ca.integrator("span", solver, c.span_dae, 0.0, list(grid[1:]), opts)
             cache[key] = F
         return F

@@ -441,7 +441,9 @@ class CompiledSystem:
                 # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
                 # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
                 # 299 components, 134 with its tolerance scaled (the states alone need 114)
-                opts["abstolv"] = list(self._abstol(atol))
+                k = state_tolerance_scale(self.nx, self.nz, self.index_reduced)
+                opts["reltol"] = rtol * k
+                opts["abstolv"] = list(self._abstol(atol) * k)
                 del opts["abstol"]
             f = _integrator(solver, self.span_dae, grid, opts, self._prebuilt())
             self._integrators[key] = f
@@ -495,6 +497,31 @@ def error_test_options(index_reduced=False):
     """IDAS options of the local error test (see :data:`SUPPRESS_ALGEBRAIC`);
     ``index_reduced``: the DAE has dummy states."""
     return {"suppress_algebraic": bool(SUPPRESS_ALGEBRAIC) and not index_reduced}
+
+
+#: with the algebraic unknowns out of IDAS's error test, scale rtol and atol so that the
+#: test bounds the RMS over the states alone (see :func:`state_tolerance_scale`)
+STATE_RMS_TOLERANCE = True
+
+
+def state_tolerance_scale(nx, nz, index_reduced=False):
+    """Factor on IDAS's ``reltol`` and ``abstol`` for a DAE of ``nx`` states and ``nz``
+    algebraic unknowns.
+
+    IDAS's masked error norm (``suppress_algebraic``, :func:`error_test_options`) is
+    SUNDIALS' ``N_VWrmsNormMask``: the sum over the states, divided by ``nx + nz``. So one
+    rtol meant a looser test the more unknowns structure left algebraic: the states' RMS
+    was held to ``rtol sqrt((nx + nz) / nx)``, 1.29 rtol on the one-way ladder of 2,999
+    components with linear forms and 1.47 rtol without, and that alone gave the forms
+    30-55 % more steps at five tolerances (padding the forms' build with 746 trivial
+    unknowns gave the other build's steps; equal effective tolerances gave equal steps at
+    18 of 22). With the factor ``sqrt(nx / (nx + nz))``, rtol bounds the states' RMS, as
+    CVODES's and scipy's tests do for an ODE, whatever structure decided. 1 where the
+    algebraic unknowns are tested (index reduction) or there are none."""
+    if not (STATE_RMS_TOLERANCE and nx and nz
+            and error_test_options(index_reduced)["suppress_algebraic"]):
+        return 1.0
+    return math.sqrt(nx / (nx + nz))
 
 
 #: largest time (a fraction of the span, normalized time) IDAS's consistency pass takes
