@@ -99,8 +99,10 @@ def ladder_case(components, repeats, with_scipy, one_way=False, scipy_repeats=No
     t["evaluated_compile"] += clock(
         lambda: ev.integrator((grid - grid[0]) / T_END, RTOL, ATOL))[0]
     ev_sim = Simulator(ev)
-    t["simulate_evaluated"] = median_time(lambda: ev_sim.simulate(
-        T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=RTOL, atol=ATOL), repeats)
+    ev_run = lambda: ev_sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS,  # noqa: E731
+                                     rtol=RTOL, atol=ATOL)
+    ev_run()  # its first run (initialization), as benchtwin's own 1st sim
+    t["simulate_evaluated"] = median_time(ev_run, repeats)
     # hand-written CasADi: build (expressions and integrator), then simulate
     ref = None
     try:
