@@ -239,7 +239,7 @@ def build_only_case(components, one_way=False):
             "g = np.linspace(0, 1, run.N_OUT); "
             "t['integrator'], _ = run.clock(lambda: c.integrator(g, run.RTOL, run.ATOL)); "
             "t['build'] = sum(t.values()); t['components'] = %d; t['states'] = c.nx; "
-            "t['algebraics'] = c.nz; "
+            "t['algebraics'] = c.nz; t['structure_passes'] = c.sdae.stats.get('seconds', {}); "
             "t['peak_rss_MB'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024; "
             "print(json.dumps(t))") % (HERE, components, one_way, components)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

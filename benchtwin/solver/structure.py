@@ -19,6 +19,7 @@ The passes, in order:
    with every original variable expressed in ``x, z, p, u, t`` for results.
 """
 
+import time
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -116,6 +117,20 @@ def describe_symbol(sym, decl=None):
     return decl.path or decl.name
 
 
+class _Laps:
+    """Wall time of each pass of :func:`structure` (s), for ``stats["seconds"]``: where a
+    build goes, without a profiler."""
+
+    def __init__(self):
+        self.seconds = {}
+        self._last = time.perf_counter()
+
+    def __call__(self, name):
+        now = time.perf_counter()
+        self.seconds[name] = self.seconds.get(name, 0.0) + now - self._last
+        self._last = now
+
+
 @gc_paused
 def structure(flat, merge_common=None, keep_potentials=False):
     """Run the structural passes on ``flat``; return a :class:`StructuredDAE`.
@@ -138,6 +153,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         merge_common = USE_CSE
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
+    lap = _Laps()
     decls = {v.h: v for v in flat.variables}
     param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
 
@@ -174,9 +190,11 @@ def structure(flat, merge_common=None, keep_potentials=False):
         res = [e.residual for e in equations]
         res_vec = _vec(res)
 
+    lap("aliases")
     remaining = [v for h, v in decls.items() if h not in aliases]
     pattern, der_decls, states, algebraic, unknowns, rows, matching = \
         _match(res_vec, remaining)
+    lap("matching")
 
     # -- potentials only constant-coefficient linear equations use (a network's node
     # pressures): eliminated by row operations, which leaves loop equations. Only in a
@@ -199,6 +217,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
                 remaining = kept
                 pattern, der_decls, states, algebraic, unknowns, rows, matching = again
     stats["linear_eliminated"] = len(linear_syms)
+    lap("loop_equations")
     if len(matching) < len(res) or len(res) != len(unknowns):
         # a perfect matching here implies one with der(x) counted as x, so the
         # well-posedness check (and its diagnosis) only runs when this one fails
@@ -219,7 +238,9 @@ def structure(flat, merge_common=None, keep_potentials=False):
                 f"with {len(matching)} matched",
                 hint="report this model; it is a benchtwin bug")
 
+    lap("checks_and_index_reduction")
     blocks = blt(rows, matching)
+    lap("blt")
     stats["blocks"] = len(blocks)
     stats["largest_block"] = max((len(b.equations) for b in blocks), default=0)
 
@@ -277,6 +298,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
             fill_kept.extend(sol[0])
         keep_eq.extend(b.equations)
         keep_var.extend(b.unknowns)
+    lap("solving_and_tearing")
     solved_syms = [sym for sym, _ in solved.values()]
     solved_exprs = [e for _, e in solved.values()]
     stats["solved_symbolically"] = len(solved_syms)
@@ -297,6 +319,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     if solved_syms:
         (solved_def,), (targets_vec,) = ca.substitute_inplace(
             [solved_vec], [solved_def], [targets_vec], False)
+    lap("substitution")
     n_targets = targets_vec.numel()
     stats["merged_common"] = bool(n_targets) and bool(merge_common)
     stats["keep_potentials"] = bool(keep_potentials)
@@ -306,6 +329,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         # end up computed several times: merged again here (ladder: 51k -> 37k
         # operations, which every residual and Jacobian evaluation pays)
         targets_vec = ca.cse(targets_vec)
+    lap("common_subexpressions")
     targets = ca.vertsplit(targets_vec) if n_targets else []
     alg = targets[:len(alg)]
     ode = targets[len(alg):]
@@ -387,6 +411,8 @@ def structure(flat, merge_common=None, keep_potentials=False):
         if isinstance(d, DerivativeOf):
             z_nom[k] = max(abs(d.nominal), 1e-12)
     stats.update(states=len(x), algebraic=len(z), dummy_derivatives=len(dummies))
+    lap("outputs_and_starts")
+    stats["seconds"] = lap.seconds
 
     p_values = np.array([p.value for p in flat.parameters] + [d.start for d in flat.discretes])
     return StructuredDAE(
