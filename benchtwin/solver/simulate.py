@@ -72,7 +72,9 @@ class Simulator:
         x0 : dict state path -> initial value (overrides start)
         rtol, atol : tolerances of the integrator
             ``atol`` is in the units of the states; an algebraic unknown's absolute
-            tolerance is ``atol`` times its nominal value.
+            tolerance is ``atol`` times its nominal value. The local error test bounds
+            the RMS over the states, as for an ODE, however many unknowns structure kept
+            algebraic (:func:`~benchtwin.solver.compile.state_tolerance_scale`).
         solver : 'idas' or 'cvodes' (default: cvodes for an ODE, idas for a DAE)
         method : 'bdf' (default) or 'adams'
             'adams' (ODEs only): Adams-Moulton without Jacobians, for non-stiff systems
