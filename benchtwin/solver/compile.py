@@ -94,7 +94,6 @@ class SystemInfo:
                 hint=f"pass a value of {name} within its valid range")
         return value
 
-
     def check_tunable(self, k, value=None):
         """Raise :class:`InputError` if parameter ``k`` was evaluated into the equations
         when the system was built (``tunable``) and ``value`` differs from the value it was
@@ -219,8 +218,10 @@ class CompiledSystem:
         self.sdae = sdae
         self.info = system_info(sdae)
         #: indices of the parameters evaluated into the equations (see ``tunable``)
-        self.info.evaluated = evaluated_parameters(self.info, tunable)
-        self.tunable = tunable
+        #: what was asked (paths), kept for a rebuild of the same system
+        self.tunable = None if tunable is None else \
+            [tunable] if isinstance(tunable, str) else list(tunable)
+        self.info.evaluated = evaluated_parameters(self.info, self.tunable)
         #: index reduction made states algebraic (dummy states): IDAS tests their error
         self.index_reduced = bool(sdae.stats.get("dummy_derivatives"))
         s = sdae
@@ -510,14 +511,12 @@ def state_tolerance_scale(nx, nz, index_reduced=False):
 
     IDAS's masked error norm (``suppress_algebraic``, :func:`error_test_options`) is
     SUNDIALS' ``N_VWrmsNormMask``: the sum over the states, divided by ``nx + nz``. So one
-    rtol meant a looser test the more unknowns structure left algebraic: the states' RMS
-    was held to ``rtol sqrt((nx + nz) / nx)``, 1.29 rtol on the one-way ladder of 2,999
-    components with linear forms and 1.47 rtol without, and that alone gave the forms
-    30-55 % more steps at five tolerances (padding the forms' build with 746 trivial
-    unknowns gave the other build's steps; equal effective tolerances gave equal steps at
-    18 of 22). With the factor ``sqrt(nx / (nx + nz))``, rtol bounds the states' RMS, as
-    CVODES's and scipy's tests do for an ODE, whatever structure decided. 1 where the
-    algebraic unknowns are tested (index reduction) or there are none."""
+    rtol meant a looser test the more unknowns structure left algebraic (the states' RMS
+    held to ``rtol sqrt((nx + nz) / nx)``: 1.29 rtol on the one-way 2,999-component ladder
+    with linear forms, 1.47 rtol without, which alone gave the forms 30-55 % more steps).
+    With the factor ``sqrt(nx / (nx + nz))`` rtol bounds the states' RMS, as for an ODE,
+    whatever structure decided. 1 where the algebraic unknowns are tested (index
+    reduction) or there are none."""
     if not (STATE_RMS_TOLERANCE and nx and nz
             and error_test_options(index_reduced)["suppress_algebraic"]):
         return 1.0
