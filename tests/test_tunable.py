@@ -121,3 +121,9 @@ def test_calibration_refuses_an_evaluated_parameter_and_fits_a_tunable_one():
                                                                                  jacobian=True)
     assert np.allclose(pred.jac["T"], every.jac["T"], rtol=1e-6, atol=1e-9)
     assert np.max(np.abs(pred.y["T"] - thermal_rc.analytic(t))) < 1e-5
+
+
+def test_simulate_refuses_tunable_for_a_system_compiled_already():
+    csys = bt.build(ladder.cooling_ladder(2))
+    with pytest.raises(InputError, match="compiled already"):
+        bt.simulate(csys, 10.0, tunable=["rad0.UA"])

@@ -8,6 +8,7 @@ The pipeline, one pass a step, each taking one object and returning a new one::
     res = Simulator(csys).simulate(t_end, inputs=..., params=...)
 """
 
+from ..errors import InputError
 from .compile import CompiledSystem
 from .flatten import FlatModel, flatten
 from .results import Result
@@ -59,10 +60,15 @@ def simulate(system, t_end, compile_c=False, tunable=None, **kw):
 
     ``compile_c=True`` integrates with C code generated and compiled through
     CasADi, ``tunable`` evaluates every other parameter into the equations (see
-    :func:`build`; a CompiledSystem keeps what it was built with).
+    :func:`build`; for a CompiledSystem it was decided when it was built).
     """
     if isinstance(system, CompiledSystem):
         csys = system
+        if tunable is not None:
+            raise InputError(
+                "simulate(): tunable applies when a system is built; this one is compiled "
+                f"already (tunable={csys.tunable!r})",
+                hint="pass tunable to benchtwin.build(...), or simulate the Component")
         if compile_c and getattr(csys, "compiled_library", None) is None:
             csys.compile_c()
     else:
