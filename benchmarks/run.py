@@ -290,7 +290,7 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
               f"{'hw where coolant flows' if r.get('one_way') else 'hw2 on every state'}), "
               f"final-state difference {fmt(r.get('diff_handwritten_K'), '.1e')} K" + two_way
               + f"; parameters evaluated (tunable: the re-sim's two) "
-              f"{fmt(ratio(r.get('simulate_evaluated'), r.get('handwritten_loop_simulate' if r.get('one_way') else 'handwritten_two_way_simulate')), '.2f')}"
+              f"{fmt(ratio(r.get('simulate_evaluated'), r.get(_floor_key(r) + '_simulate')), '.2f')}"
               f" of the {'loop-form' if r.get('one_way') else 'two-way'} floor")
     for r in erows:
         print(f"  engine {r['cylinders']:>2} cylinders: bt/hw "
@@ -302,6 +302,12 @@ def print_tables(lrows, erows, slope, orows=(), oslope=float("nan")):
               f"{r['real_time_factor_adams']:.1f}x (Adams)"
               + (f" ({r['real_time_factor_compiled_c']:.1f}x with compile_c)"
                  if "real_time_factor_compiled_c" in r else ""))
+
+
+def _floor_key(r):
+    """The result keys' prefix of the floor of row ``r``'s physics: the loop form one-way,
+    the two-way floor two-way."""
+    return "handwritten_loop" if r.get("one_way") else "handwritten_two_way"
 
 
 def _ladder_table(title, lrows, slope):
@@ -322,7 +328,7 @@ def _ladder_table(title, lrows, slope):
     print(" ".join(f"{h:>9}" for h in head))
     for r in lrows:
         sc = r.get("scipy_simulate")
-        floor = "handwritten_loop" if r.get("one_way") else "handwritten_two_way"
+        floor = _floor_key(r)
         hw2 = (fmt(r.get("handwritten_two_way_simulate")),
                fmt(ratio(r["simulate"], r.get("handwritten_two_way_simulate")), ".2f"),
                fmt(r.get("diff_handwritten_two_way_K"), ".1e")) if two_way else ()

@@ -115,8 +115,7 @@ class Trajectory:
         p_index = {p: k for k, p in enumerate(info.p_paths)}
         for path, v in (params or {}).items():
             k = _index(p_index, path, "parameter")
-            if k < info.n_parameters:
-                info.check_tunable(k, v)
+            info.check_tunable(k, v)
             self.p_base[k] = float(v)
         self.x_base = info.x_start.astype(float).copy()
         out_index = {p: k for k, p in enumerate(csys.output_paths)}
@@ -127,8 +126,7 @@ class Trajectory:
         for f in self.free:
             if f.kind == "parameter":
                 k = _index(p_index, f.path, "parameter")
-                if k < info.n_parameters:
-                    info.check_tunable(k)  # an evaluated parameter has no sensitivity
+                info.check_tunable(k)  # an evaluated parameter has no sensitivity
                 self._where.append(("p", k))
             elif f.kind == "initial":
                 self._where.append(("x", _index(x_index, f.path, "state")))
@@ -137,7 +135,7 @@ class Trajectory:
             else:
                 raise InputError(f"free quantity {f.path!r}: unknown kind {f.kind!r}")
         self._tied = [[_index(p_index, q, "parameter") for q in f.tied] for f in self.free]
-        for k in {k for tied in self._tied for k in tied if k < info.n_parameters}:
+        for k in {k for tied in self._tied for k in tied}:
             info.check_tunable(k)
         self.scale = np.array([self._scale(j) for j in range(len(self.free))])
         self._build()

@@ -9,7 +9,7 @@ The pipeline, one pass a step, each taking one object and returning a new one::
 """
 
 from ..errors import InputError
-from .compile import CompiledSystem
+from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
 from .results import Result
 from .simulate import Simulator
@@ -39,9 +39,8 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
     """
     from .structure import USE_CSE  # read now: a test or benchmark may have changed it
     merge = USE_CSE if merge_common is None else merge_common
-    key = (bool(merge), bool(keep_potentials),
-           None if tunable is None else frozenset([tunable] if isinstance(tunable, str)
-                                                  else tunable))
+    tunable = tunable_paths(tunable)
+    key = (bool(merge), bool(keep_potentials), None if tunable is None else frozenset(tunable))
     builds = system.__dict__.setdefault("_compiled", {})
     cached = builds.get(key)
     if cached is None:

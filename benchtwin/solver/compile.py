@@ -111,13 +111,20 @@ class SystemInfo:
                  "(every parameter a symbol)")
 
 
+def tunable_paths(tunable):
+    """``tunable`` as a list of paths (one path may be given as a string), or None."""
+    if tunable is None:
+        return None
+    return [tunable] if isinstance(tunable, str) else list(tunable)
+
+
 def evaluated_parameters(info, tunable):
     """Indices of the parameters a build evaluates into its equations: every parameter
-    (not a discrete, which events set) that ``tunable`` does not name, by its own path or
-    the path of a component above it. ``tunable=None``: none."""
+    (not a discrete, which events set) that ``tunable`` (:func:`tunable_paths`) does not
+    name, by its own path or the path of a component above it. ``tunable=None``: none."""
     if tunable is None:
         return frozenset()
-    wanted = {tunable} if isinstance(tunable, str) else set(tunable)
+    wanted = set(tunable_paths(tunable))
     paths = info.p_paths[:info.n_parameters]
     kept, named = set(), set()
     for k, path in enumerate(paths):
@@ -217,11 +224,9 @@ class CompiledSystem:
     def __init__(self, sdae, tunable=None):
         self.sdae = sdae
         self.info = system_info(sdae)
-        #: indices of the parameters evaluated into the equations (see ``tunable``)
         #: what was asked (paths), kept for a rebuild of the same system
-        self.tunable = None if tunable is None else \
-            [tunable] if isinstance(tunable, str) else list(tunable)
-        self.info.evaluated = evaluated_parameters(self.info, self.tunable)
+        self.tunable = tunable_paths(tunable)
+        evaluated = evaluated_parameters(self.info, self.tunable)  # checks the names first
         #: index reduction made states algebraic (dummy states): IDAS tests their error
         self.index_reduced = bool(sdae.stats.get("dummy_derivatives"))
         s = sdae
@@ -251,8 +256,9 @@ class CompiledSystem:
             f = ca.Function("update", ins, [_vec(list(ev.update.values())),
                                            _vec(list(ev.reinit.values()))], names, ["p_new", "x_new"])
             self.event_updates.append((pk, xk, f))
-        # what an event sets stays a symbol, whatever ``tunable`` says
-        self.info.evaluated = self.info.evaluated.difference(
+        # indices of the parameters evaluated into the equations; what an event sets
+        # stays a symbol, whatever ``tunable`` says
+        self.info.evaluated = evaluated.difference(
             k for pk, _, _ in self.event_updates for k in pk)
         self._integrators = {}
         # normalized-time DAE for the span integrators
