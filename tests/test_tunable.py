@@ -40,8 +40,11 @@ def test_evaluated_parameters_give_the_same_trajectories_from_fewer_operations()
 
 def test_terms_equal_once_evaluated_are_merged_again(monkeypatch):
     """A supply and a return hose of one K carry one flow: their losses differ only in
-    their K symbols, so they are one term once K is a number."""
+    their K symbols, so they are one term once K is a number. (Collecting like terms
+    makes them one product before any evaluation, so it is off here, for both builds.)"""
     from benchtwin.solver import compile as compile_module
+    monkeypatch.setattr(compile_module, "COLLECT_LIKE_TERMS", False)
+    monkeypatch.setattr(compile_module, "MERGE_AFTER_EVALUATION", True)
     merged = _ladder(tunable=["rad0.UA"], branches=6)
     monkeypatch.setattr(compile_module, "MERGE_AFTER_EVALUATION", False)
     unmerged = _ladder(tunable=["rad0.UA"], branches=6)

@@ -16,6 +16,7 @@ import numpy as np
 from ..components.variables import time
 from ..errors import InputError, ParameterRangeError
 from .buffers import call_into_numpy
+from .like_terms import collect_like_terms
 from .sx import column as _vec
 
 
@@ -180,8 +181,21 @@ HOIST_PARAMETERS = True
 
 #: with parameters evaluated (``tunable``), merge common subexpressions again: terms that
 #: differed only in their parameter symbols are equal once those are numbers (a supply and
-#: a return hose of one ``K`` carrying one flow). Only where structure merged them first
-MERGE_AFTER_EVALUATION = True
+#: a return hose of one ``K`` carrying one flow). Only where structure merged them first.
+#: Off: :data:`COLLECT_LIKE_TERMS` makes such a hose pair one product before anything is
+#: evaluated, and what this then merges is 1.5 % of the one-way ladder's operations at 999
+#: components, for 0.05-0.13 s of compile; `ab.py` at 9,999 one-way components with
+#: ``--tunable rad0.UA,pump.H0``: 852 against 849 ms (it was 8.4 % faster before)
+MERGE_AFTER_EVALUATION = False
+
+
+#: collect like terms of the algebraic residuals' sums over their parameter coefficients
+#: (:mod:`.like_terms`): ``K1 Q|Q| + K2 Q|Q|`` becomes ``(K1 + K2) Q|Q|``, and the terms
+#: free of unknowns one sum, hoisted as one. The 999-component ladder's span DAE: 21.2k
+#: -> 18.0k operations one-way, 36.1k -> 32.9k two-way (its series segments, which carry
+#: one flow, make one product); `ab.py`: one-way 6-10 % faster at 999 components and 4 %
+#: at 9,999, two-way 2 % at 999. Costs 0.05 s of compile at 999, 0.5-0.6 s at 9,999
+COLLECT_LIKE_TERMS = True
 
 
 def _hoist_parameters(exprs, p):
@@ -213,7 +227,7 @@ class CompiledSystem:
         parameter is evaluated into the equations the integrators call, at its value, as
         Modelica tools do with ``Evaluate=true``: CasADi folds it into constants and drops
         the terms it zeroes, so each residual costs fewer operations (the 1,000-component
-        cooling ladder: 36.1k -> 32.6k two-way, 21.2k -> 17.7k one-way) and the same
+        cooling ladder: 32.9k -> 30.9k two-way, 18.0k -> 16.0k one-way) and the same
         trajectories follow. Changing an evaluated parameter raises :class:`InputError`
         naming it. ``None`` (the default): every parameter is tunable. Discrete
         parameters, which events set, are always kept.
@@ -276,8 +290,12 @@ class CompiledSystem:
         ode, alg = self.dae(self.x, self.z, self._parameters_in_equations(), u_tau,
                             t0 + tau * dt)
         if MERGE_AFTER_EVALUATION and self.info.evaluated and sdae.stats.get("merged_common"):
-            # 4-7 % of the ladder's operations for 0.08-0.15 s at 999 components
             ode, alg = ca.vertsplit(ca.cse(ca.vertcat(ode, alg)), [0, self.nx, self.nx + self.nz])
+        if COLLECT_LIKE_TERMS:
+            # a loop equation's losses along one flow share one product, and its
+            # elevation terms one sum, before the parameter sums are hoisted below
+            varying = ca.vertcat(self.x, self.z, u0, u1, tau, t0, dt)
+            alg = _vec(collect_like_terms(ca.vertsplit(alg), varying))
         d_sym = d_val = ca.SX(0, 1)
         if HOIST_PARAMETERS:
             (ode, alg), (d_sym, d_val) = _hoist_parameters([ode, alg], self.p)
