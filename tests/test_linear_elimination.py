@@ -22,8 +22,9 @@ def test_a_triangle_of_drops_leaves_its_loop_equation_and_the_node_pressures():
     residuals = [p1.sym - p2.sym - d1, p2.sym - p_ref - d2, p1.sym - p_ref - d3,
                  d1 - law ** 2]
     eqs = [FlatEquation(r, f"e{k}") for k, r in enumerate(residuals)]
-    kept, vec, eliminated, exprs = eliminate_linear_only(eqs, ca.vertcat(*residuals),
-                                                         [p1, p2])
+    kept, vec, eliminated, exprs, wide = eliminate_linear_only(
+        eqs, ca.vertcat(*residuals), [p1, p2])
+    assert wide == []  # a loop of three drops
     assert {str(s) for s in eliminated} == {"p1", "p2"}
     assert len(kept) == 2 and vec.numel() == 2  # the law and one loop equation
     loop = [e for e in kept if "combined" in e.label]
@@ -47,5 +48,31 @@ def test_unknowns_a_nonlinear_equation_uses_are_left():
     d = ca.SX.sym("d")
     residuals = [p1.sym - d, p1.sym ** 2 - 4.0]
     eqs = [FlatEquation(r, f"e{k}") for k, r in enumerate(residuals)]
-    kept, _, eliminated, _ = eliminate_linear_only(eqs, ca.vertcat(*residuals), [p1])
+    kept, _, eliminated, _, _ = eliminate_linear_only(eqs, ca.vertcat(*residuals), [p1])
     assert eliminated == [] and kept is eqs
+
+
+def test_a_long_loop_is_reported_wide_and_its_incidence_read_apart_is_the_same(monkeypatch):
+    # a chain of n drops from node 0 through nodes 1 .. n-1 to the reference, and a
+    # closing drop from node 0 to the reference: one loop of n + 1 drops
+    import importlib
+    structure_module = importlib.import_module("benchtwin.solver.structure")
+    le = importlib.import_module("benchtwin.solver.linear_elimination")
+    monkeypatch.setattr(le, "WIDE_ROW", 8)
+    n = 12
+    ps = [_decl(f"p{k}") for k in range(n)]
+    ds = [ca.SX.sym(f"d{k}") for k in range(n + 1)]
+    p_ref = ca.SX.sym("p_ref")
+    residuals = [ps[k].sym - ps[k + 1].sym - ds[k] for k in range(n - 1)]
+    residuals += [ps[n - 1].sym - p_ref - ds[n - 1], ps[0].sym - p_ref - ds[n]]
+    residuals += [ds[k] - 0.5 * k for k in range(n + 1)]  # something that fixes the drops
+    eqs = [FlatEquation(r, f"e{k}") for k, r in enumerate(residuals)]
+    kept, vec, eliminated, _, wide = eliminate_linear_only(eqs, ca.vertcat(*residuals), ps)
+    assert len(eliminated) == n
+    assert len(wide) == 1 and "combined" in kept[wide[0]].label
+    decls = [SimpleNamespace(sym=d, h=d.element_hash()) for d in ds]
+    apart = structure_module._Pattern(vec, decls, wide)
+    together = structure_module._Pattern(vec, decls)
+    hashes = [d.h for d in decls]
+    assert apart.rows(hashes) == together.rows(hashes)
+    assert len(apart.rows(hashes)[wide[0]]) == n + 1

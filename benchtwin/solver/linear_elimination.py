@@ -34,6 +34,10 @@ PIVOT_THRESHOLD = 0.1
 #: coefficients below this (relative to the row's largest) after a row operation are
 #: cancellations (a pressure that entered twice with opposite signs), dropped
 CANCELLATION = 1e-12
+#: a combined row of more rows than this is reported as wide: CasADi's sparsity pattern of
+#: a vector holding one such row costs several times that of the rest (0.68 s against
+#: 0.22 s at 10,000 components, the wide row alone 0.006 s), so structure reads it apart
+WIDE_ROW = 64
 
 
 def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
@@ -41,15 +45,17 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
     constant-coefficient linear equations use. ``rows_using``: the indices of the
     equations that use any of them, if known (only those are differentiated).
 
-    Returns ``(equations, res_vec, eliminated, expressions)``: the equations with the
-    pivot rows removed and the other linear rows combined, their residual vector, and
+    Returns ``(equations, res_vec, eliminated, expressions, wide)``: the equations with
+    the pivot rows removed and the other linear rows combined, their residual vector,
     the eliminated symbols with their expressions in the remaining unknowns (in an
-    order where each expression only uses symbols after it or none eliminated).
+    order where each expression only uses symbols after it or none eliminated), and
+    the indices of the returned equations combined from more than :data:`WIDE_ROW`
+    rows (a loop through every series segment: 2,504 drops at 10,000 components).
     ``eliminated`` is empty when nothing qualifies; the inputs are then returned as
     they are.
     """
     if not equations or not unknowns:
-        return equations, res_vec, [], []
+        return equations, res_vec, [], [], []
     syms = ca.vertcat(*[u.sym for u in unknowns])
     n_rows, n_cols = res_vec.numel(), syms.numel()
     subset = np.arange(n_rows) if rows_using is None else np.asarray(sorted(rows_using), int)
@@ -66,7 +72,7 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
     used[cols_of] = True
     candidate &= used
     if not candidate.any():
-        return equations, res_vec, [], []
+        return equations, res_vec, [], [], []
     # the linear rows that hold a candidate, as {column: coefficient}
     rows = {}
     for r, c, v in zip(rows_of, cols_of, value):
@@ -74,7 +80,7 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
             rows.setdefault(int(r), {})[int(c)] = v
     rows = {r: row for r, row in rows.items() if any(candidate[c] for c in row)}
     if not rows:
-        return equations, res_vec, [], []
+        return equations, res_vec, [], [], []
     row_ids = sorted(rows)
     # the constant part of each such row: its residual with every unknown at zero
     base = ca.substitute(res_vec[row_ids], syms, ca.DM.zeros(n_cols))
@@ -143,7 +149,7 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
             if k != c and candidate[k] and where.get(k):
                 heapq.heappush(heap, (len(where[k]), k))
     if not order:
-        return equations, res_vec, [], []
+        return equations, res_vec, [], [], []
 
     sym_list = ca.vertsplit(syms)
     eliminated = [sym_list[c] for c, _, _ in order]
@@ -163,7 +169,7 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
                                 + _times([constant[r] for r in combined], base, len(row_ids))) \
         if combined else []
     combined = dict(zip(combined, combined_res))
-    kept = []
+    kept, wide = [], []
     for r, e in enumerate(equations):
         if r in pivots:
             continue
@@ -171,8 +177,10 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
             # a loop equation (drops around a cycle) in place of one of its rows
             e = FlatEquation(combined[r], e.origin,
                              (e.label + ", " if e.label else "") + "combined", e.kind)
+            if len(constant[r]) > WIDE_ROW:
+                wide.append(len(kept))
         kept.append(e)
-    return kept, column([e.residual for e in kept]), eliminated, full
+    return kept, column([e.residual for e in kept]), eliminated, full, wide
 
 
 def _times(row_dicts, syms, n_cols):

@@ -210,9 +210,9 @@ def structure(flat, merge_common=None, keep_potentials=False):
         if reduced[2]:
             linear_h = {sym.element_hash() for sym in reduced[2]}
             kept = [v for v in remaining if v.h not in linear_h]
-            again = _match(reduced[1], kept)
+            again = _match(reduced[1], kept, wide=reduced[4])
             if len(again[6]) == reduced[1].numel() == len(again[4]):
-                equations, res_vec, linear_syms, linear_exprs = reduced
+                equations, res_vec, linear_syms, linear_exprs, _ = reduced
                 res = ca.vertsplit(res_vec)
                 remaining = kept
                 pattern, der_decls, states, algebraic, unknowns, rows, matching = again
@@ -732,16 +732,28 @@ class _Pattern:
     """Which of the symbols of ``decls`` each residual uses, from one CasADi sparsity
     call; ``rows`` gives the incidence on any list of them (as :func:`incidence` would)."""
 
-    def __init__(self, residuals, decls):
-        """``residuals``: a column SX; ``decls``: declarations."""
+    def __init__(self, residuals, decls, wide=()):
+        """``residuals``: a column SX; ``decls``: declarations; ``wide``: indices of rows
+        known to be long, whose pattern is read by a call of their own."""
         self.n_rows = residuals.numel()
         self.column = {d.h: k for k, d in enumerate(decls)}
-        if self.n_rows and decls:
-            spt = ca.jacobian_sparsity(residuals, ca.vertcat(*[d.sym for d in decls])).T
+        self._cols = [[] for _ in range(self.n_rows)]
+        if not (self.n_rows and decls):
+            return
+        syms = ca.vertcat(*[d.sym for d in decls])
+        wide = sorted(set(wide))
+        parts = [list(range(self.n_rows))]
+        if wide:
+            taken = set(wide)
+            parts = [[i for i in range(self.n_rows) if i not in taken], wide]
+        for part in parts:
+            if not part:
+                continue
+            selected = residuals if len(part) == self.n_rows else residuals[part]
+            spt = ca.jacobian_sparsity(selected, syms).T
             colind, row = spt.colind(), spt.row()
-            self._cols = [row[colind[i]:colind[i + 1]] for i in range(self.n_rows)]
-        else:
-            self._cols = [[] for _ in range(self.n_rows)]
+            for k, i in enumerate(part):
+                self._cols[i] = row[colind[k]:colind[k + 1]]
 
     def used_columns(self):
         return sorted({c for cols in self._cols for c in cols})
@@ -757,14 +769,15 @@ class _Pattern:
         return out
 
 
-def _match(res_vec, remaining):
+def _match(res_vec, remaining, wide=()):
     """Pattern, derivatives used, states, algebraic variables, unknowns (der(states)
     then algebraics), incidence rows and a maximum matching of the residuals
-    ``res_vec`` on the variables ``remaining``."""
+    ``res_vec`` on the variables ``remaining`` (``wide``: rows known to be long, see
+    :class:`_Pattern`)."""
     # one sparsity pattern of the residuals on every derivative and variable symbol
     # serves the derivatives used, the incidence on the unknowns and that on the states
     candidates = _derivative_candidates(remaining)
-    pattern = _Pattern(res_vec, candidates + remaining)
+    pattern = _Pattern(res_vec, candidates + remaining, wide)
     der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
                                      if k < len(candidates)])
     # matching with states known: unknowns are der(states) and algebraics
