@@ -90,6 +90,25 @@ def test_a_reversed_one_way_hose_is_named():
     assert res["hose.m_flow"][-1] < -0.1
 
 
+def test_the_bound_check_is_made_once_for_every_grid_length(monkeypatch):
+    # only its maps depend on the number of output points: a run on another grid reuses
+    # the rest, and still names the reversed hose
+    from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
+    made = []
+    original = Simulator._make_bounds_check
+
+    def spy(self):
+        made.append(1)
+        return original(self)
+
+    monkeypatch.setattr(Simulator, "_make_bounds_check", spy)
+    sim = Simulator(CompiledSystem(structure(flatten(loop(True, backwards_hose=True)))))
+    for n_points in (11, 21):
+        with pytest.warns(BoundWarning, match=r"hose\.(port_a\.|port_b\.)?m_flow = -"):
+            sim.simulate(100.0, t=np.linspace(0.0, 100.0, n_points), inputs=INPUTS)
+    assert made == [1]
+
+
 def test_a_junction_no_neighbour_can_supply_falls_back_to_all_ports():
     two, one = run(loop(False, split=True)), run(loop(True, split=True))
     assert np.all(np.isfinite(one["feed.port_b.h_outflow"]))

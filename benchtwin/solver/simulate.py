@@ -268,13 +268,25 @@ class Simulator:
         offset`` (sparse matrices and a column; lower and upper limits with slack ``lo``,
         ``hi``, columns); the ``computed`` rest for output expressions, whose excess
         summed over the points (``excess``) and values and excess at each point
-        (``values``) are mapped Functions."""
+        (``values``) are mapped Functions. Only the maps depend on ``n``: the rest is
+        made once (60 ms of a 1,000-component one-way ladder's first run)."""
         cache = self.c.__dict__.setdefault("_bounds_maps", {})
         if n not in cache:
-            cache[n] = self._make_bounds_check(n)
+            if "bounds" not in cache:
+                cache["bounds"] = self._make_bounds_check()
+            check = cache["bounds"]
+            if check is None or check[-1] is None:
+                cache[n] = None if check is None else check[:-1] + (None, None)
+            else:
+                f = check[-1]
+                cache[n] = check[:-1] + (f.map("bound_excess_map", "serial", n, [], [1], {}),
+                                         f.map(n))  # the excess summed; every point
         return cache[n]
 
-    def _make_bounds_check(self, n):
+    def _make_bounds_check(self):
+        """``(bounds, linear, lo, hi, computed, f)`` of :meth:`_bounds_check`, with the
+        Function ``f`` of the computed bounds (None if there are none) in place of its
+        maps; None without bounds."""
         rows_of = {path: k for k, path in enumerate(self.c.output_paths)}
         bounds = [b for b in getattr(self.s, "bounds", []) if b[0] in rows_of]
         if not bounds:
@@ -283,7 +295,10 @@ class Simulator:
         t = ca.SX.sym("t")
         ins = [c.x, c.z, c.p, c.u, t]
         y_all = c.out(c.x, c.z, c.p, c.u, t)
-        bounds, exprs = _distinct_bounds(bounds, [y_all[rows_of[b[0]]] for b in bounds])
+        # the bounded rows picked in C++ and split once (an element read from Python is
+        # 6 us)
+        picked = ca.vertsplit(y_all[[rows_of[b[0]] for b in bounds]])
+        bounds, exprs = _distinct_bounds(bounds, picked)
         linear, a_x, a_z, offset = _constant_linear(exprs, c.x, c.z, ins)
         direct = [b for b, k in zip(bounds, linear) if k]
         computed = [(b, e) for b, e, k in zip(bounds, exprs, linear) if not k]
@@ -293,7 +308,7 @@ class Simulator:
             return ([b[1] - BOUND_SLACK * abs(b[3]) for b in bs],
                     [b[2] + BOUND_SLACK * abs(b[3]) for b in bs])
         lo, hi = (np.array(v, dtype=float)[:, None] for v in limits(direct))
-        excess = values = None
+        f = None
         if computed:
             y = ca.vertcat(*[e for _, e in computed])
             y_lo, y_hi = (ca.DM(v) for v in limits([b for b, _ in computed]))
@@ -301,9 +316,7 @@ class Simulator:
             over = ca.if_else(over == over, over, 1.0)  # a NaN is a violation too
             f = ca.Function("bounded", ins, [y, over], ["x", "z", "p", "u", "t"],
                             ["y", "excess"])
-            excess = f.map("bound_excess_map", "serial", n, [], [1], {})  # summed
-            values = f.map(n)
-        return bounds, (a_x, a_z, offset), lo, hi, bool(computed), excess, values
+        return bounds, (a_x, a_z, offset), lo, hi, bool(computed), f
 
     @staticmethod
     def _grid(t0, t_end, dt, t):
@@ -480,9 +493,11 @@ def _distinct_bounds(bounds, exprs):
     merged = {}
     for (path, lo, hi, nominal, owner), e in zip(bounds, exprs):
         sign = 1.0
-        if e.is_op(ca.OP_NEG):
+        op = e.op()  # one call through the bindings where four were made
+        if op == ca.OP_NEG:
             e, sign, lo, hi = e.dep(0), -1.0, -hi, -lo
-        key = (e.element_hash() if e.is_symbolic() or e.n_dep() else path, owner)
+            op = e.op()
+        key = (e.element_hash() if op != ca.OP_CONST else path, owner)
         if key in merged:
             first, e0, lo0, hi0, nom0, sign0 = merged[key]
             merged[key] = (first, e0, max(lo, lo0), min(hi, hi0), nom0, sign0)
