@@ -287,8 +287,11 @@ class Simulator:
         """``(bounds, linear, lo, hi, computed, f)`` of :meth:`_bounds_check`, with the
         Function ``f`` of the computed bounds (None if there are none) in place of its
         maps; None without bounds."""
+        declared = getattr(self.s, "bounds", [])
+        if not declared:
+            return None  # (the output index below cost 20 ms at 10,000 components)
         rows_of = {path: k for k, path in enumerate(self.c.output_paths)}
-        bounds = [b for b in getattr(self.s, "bounds", []) if b[0] in rows_of]
+        bounds = [b for b in declared if b[0] in rows_of]
         if not bounds:
             return None
         c = self.c
