@@ -193,8 +193,10 @@ MERGE_AFTER_EVALUATION = False
 #: (:mod:`.like_terms`): ``K1 Q|Q| + K2 Q|Q|`` becomes ``(K1 + K2) Q|Q|``, and the terms
 #: free of unknowns one sum, hoisted as one. The 999-component ladder's span DAE: 21.2k
 #: -> 18.0k operations one-way, 36.1k -> 32.9k two-way (its series segments, which carry
-#: one flow, make one product); `ab.py`: one-way 6-10 % faster at 999 components and 4 %
-#: at 9,999, two-way 2 % at 999. Costs 0.05 s of compile at 999, 0.5-0.6 s at 9,999
+#: one flow, make one product). One-way, 6-10 % faster at 999 components (`ab.py`) and,
+#: over five tolerances at 9,999, 1.04x the hand-written floor against 1.22x without
+#: (`ladder_steps.py --time 3`); two-way 2 % at 999. Costs 0.05 s of compile at 999
+#: components, 0.5-0.6 s at 9,999
 COLLECT_LIKE_TERMS = True
 
 
