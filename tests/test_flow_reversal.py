@@ -109,6 +109,31 @@ def test_the_bound_check_is_made_once_for_every_grid_length(monkeypatch):
     assert made == [1]
 
 
+def test_a_bound_on_a_nonlinear_time_dependent_output_is_checked():
+    # a bounded variable whose value is neither an unknown nor a constant multiple of
+    # one (y = k x^2 - t/10): the check evaluates its expression, time included
+    from benchtwin import Component, der, time
+
+    class Decay(Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.k = self.parameter("k", 1.0)
+            self.x = self.variable("x", start=1.0)
+            self.y = self.variable("y", min=0.0)
+
+        def equations(self):
+            return [der(self.x) == -self.x, self.y == self.k * self.x * self.x - time / 10.0]
+
+    root = Component("root")
+    root.decay = Decay("decay")
+    # y = exp(-2 t) - t / 10 crosses zero near t = 1.2 s
+    with pytest.warns(BoundWarning, match=r"decay\.y = -"):
+        bt.simulate(root, 3.0, dt=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BoundWarning)
+        bt.simulate(root, 1.0, dt=0.25)  # still positive at 1 s: no warning
+
+
 def test_a_junction_no_neighbour_can_supply_falls_back_to_all_ports():
     two, one = run(loop(False, split=True)), run(loop(True, split=True))
     assert np.all(np.isfinite(one["feed.port_b.h_outflow"]))

@@ -14,6 +14,7 @@ import warnings
 import casadi as ca
 import numpy as np
 
+from ..components.variables import time as time_symbol
 from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
@@ -290,17 +291,25 @@ class Simulator:
         declared = getattr(self.s, "bounds", [])
         if not declared:
             return None  # (the output index below cost 20 ms at 10,000 components)
-        rows_of = {path: k for k, path in enumerate(self.c.output_paths)}
-        bounds = [b for b in declared if b[0] in rows_of]
+        c = self.c
+        outputs = getattr(getattr(c, "sdae", None), "outputs", None)
+        if outputs is not None:
+            # the expressions ``out`` was made of, in x, z, p, u and time: no symbolic call
+            # of ``out`` for every output (70,000 at 10,000 components) to pick a few
+            ins = [c.x, c.z, c.p, c.u, time_symbol]
+            bounds = [b for b in declared if b[0] in outputs]
+            picked = [outputs[b[0]] for b in bounds]
+        else:
+            t = ca.SX.sym("t")
+            ins = [c.x, c.z, c.p, c.u, t]
+            rows_of = {path: k for k, path in enumerate(c.output_paths)}
+            bounds = [b for b in declared if b[0] in rows_of]
+            # the bounded rows picked in C++ and split once (an element read from Python
+            # is 6 us)
+            picked = ca.vertsplit(c.out(c.x, c.z, c.p, c.u, t)[[rows_of[b[0]] for b in bounds]]) \
+                if bounds else []
         if not bounds:
             return None
-        c = self.c
-        t = ca.SX.sym("t")
-        ins = [c.x, c.z, c.p, c.u, t]
-        y_all = c.out(c.x, c.z, c.p, c.u, t)
-        # the bounded rows picked in C++ and split once (an element read from Python is
-        # 6 us)
-        picked = ca.vertsplit(y_all[[rows_of[b[0]] for b in bounds]])
         bounds, exprs = _distinct_bounds(bounds, picked)
         linear, a_x, a_z, offset = _constant_linear(exprs, c.x, c.z, ins)
         direct = [b for b, k in zip(bounds, linear) if k]
