@@ -261,7 +261,9 @@ class CompiledSystem:
         names = ["x", "z", "p", "u", "t"]
         self.dae = ca.Function("dae", ins, [_vec(s.ode), _vec(s.alg)], names, ["ode", "alg"])
         self.output_paths = list(s.outputs)
-        self.out = ca.Function("out", ins, [_vec(list(s.outputs.values()))], names, ["y"])
+        y = s.output_vector if getattr(s, "output_vector", None) is not None \
+            and s.output_vector.numel() == len(s.outputs) else _vec(list(s.outputs.values()))
+        self.out = ca.Function("out", ins, [y], names, ["y"])
         z_init = s.z_init if len(s.z_init) == len(s.z) else s.z
         self.z_init = ca.Function("z_init", ins, [_vec(z_init)], names, ["z_guess"])
         self.events = ca.Function("events", ins, [_vec([e.condition for e in s.events])],

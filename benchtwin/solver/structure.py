@@ -90,6 +90,9 @@ class StructuredDAE:
     parameter_decls: list = field(default_factory=list)
     unknowns: list = field(default_factory=list)  # what ``blocks`` index: der(x), then the rest
     z_init: list = field(default_factory=list)  # start guess of each z in x, z, p, u, t
+    #: the values of ``outputs`` as one SX column, in their order (what the compiler's
+    #: ``out`` takes: 1.3 us an element to make again from the dict)
+    output_vector: object = None
 
 
 #: eliminate the potentials only constant-coefficient linear equations use, which turns
@@ -386,8 +389,9 @@ def structure(flat, merge_common=None, keep_potentials=False):
         paths.append(name)
         exprs.append(ds)
         units[name] = f"{getattr(s, 'unit', '1')}/s"
-    out_exprs = express(exprs)
-    outputs = dict(zip(paths, out_exprs))
+    # one vector in and out, kept for the compiler's ``out``
+    out_vec = ca.substitute([_vec(exprs)], old_syms, new_exprs)[0] if old_syms else _vec(exprs)
+    outputs = dict(zip(paths, ca.vertsplit(out_vec)))
     events = []
     for ev in flat.events:
         cond = express([ev.condition])[0]
@@ -428,7 +432,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         ode=list(ode), alg=list(alg), alg_origins=alg_origins, outputs=outputs,
         events=events, units=units, stats=stats, blocks=blocks, equations=equations,
         flat=flat, parameter_decls=list(flat.parameters), unknowns=list(unknowns),
-        z_init=z_init)
+        z_init=z_init, output_vector=out_vec)
 
 
 #: merge common subexpressions of the final DAE by default (see :func:`structure`).
