@@ -136,3 +136,34 @@ def test_ladder_runs_the_same_trajectory(one_way):
             assert np.max(np.abs(q)) < 1e-12
     a, b = finals
     assert max(abs(a[p] - b[p]) for p in a) < 1e-5
+
+
+def test_the_numeric_probe_drops_curved_rows_only_and_the_forms_stay_the_same(monkeypatch):
+    # the probe (a second difference at two points) only decides which rows the exact
+    # test, the symbolic Jacobian, need not look at: it must never drop a linear row
+    import benchtwin.solver.linear_forms as lf_module
+    x, y, z, w = (ca.SX.sym(n) for n in "xyzw")
+    p, q = ca.SX.sym("p"), ca.SX.sym("q")
+    linear = [x - 2.0 * y + 1e5 * p,          # a large constant part (an elevation head)
+              1e-9 * x + y - z,               # a tiny coefficient
+              x + y + z + w - 3.5 * q,
+              (x - y) / 1050.0 - z]
+    curved = [x * ca.fabs(x) - y,             # odd: x|x|
+              ca.sqrt(x * x + 1e-12) - y,     # a smooth |x|, straight away from zero
+              x * y - z,
+              ca.exp(x) - y,
+              p * x * x + z]
+    unknowns = ca.vertcat(x, y, z, w)
+    marks = lf_module._curved(ca.vertcat(*linear, *curved), unknowns)
+    assert marks[:len(linear)] == [False] * len(linear)
+    assert all(marks[len(linear):])
+    # a parameter coefficient and a kinked row both pass the probe or not, but never
+    # become forms: the Jacobian judges them
+    rows = linear + curved + [p * x - y, ca.fabs(x) - y]
+    res = ca.vertcat(*rows)
+    coefs = []
+    for probe in (True, False):
+        monkeypatch.setattr(lf_module, "NUMERIC_PROBE", probe)
+        coefs.append(LinearForms(res, [x, y, z, w], range(len(rows))).coef)
+    assert coefs[0] == coefs[1]
+    assert set(coefs[0]) == {0, 1, 2, 3}

@@ -29,6 +29,15 @@ MAX_FORM_TERMS = 16
 #: a composed coefficient this small relative to the terms it came from is a
 #: cancellation (a flow that entered a sum twice with opposite signs)
 CANCELLATION = 1e-12
+#: find the rows that are not linear in the unknowns by a numeric second difference
+#: (:func:`_curved`) instead of CasADi's second-order dependency sweep
+#: (``which_depends(..., 2)``: 45 ms at 999 components, 0.62 s at 9,999). The probe only
+#: drops rows; the symbolic Jacobian below still judges every row it lets through
+NUMERIC_PROBE = True
+#: a second difference above this fraction of the change between the probe points (and
+#: above ROUNDING of the values) is a row's curvature
+CURVATURE = 1e-6
+ROUNDING = 1e-12
 
 
 class LinearForms:
@@ -63,11 +72,13 @@ class LinearForms:
             np.diff(np.asarray(ca.jacobian_sparsity(res_vec[rows], unknown_vec).T.colind()))
         rows = [i for i, w in zip(rows, width) if 1 < w <= MAX_FORM_TERMS + 1]
         if rows:
-            # then the linear ones, by sparsity propagation (the Jacobian of every row
-            # with a constant pivot, losses and heat balances, cost 1.9 s at 999 parts;
-            # of the short ones 0.27 s, against 0.05 s for this)
-            nonlinear = ca.which_depends(res_vec[rows], unknown_vec, 2, True)
-            rows = [i for i, nl in zip(rows, nonlinear) if not nl]
+            # then the linear ones (the Jacobian of every row with a constant pivot,
+            # losses and heat balances, cost 1.9 s at 999 parts; of the short ones 0.27 s):
+            # those a numeric second difference finds curved are dropped first, and the
+            # Jacobian below judges the rest exactly
+            curved = _curved(res_vec[rows], unknown_vec) if NUMERIC_PROBE else \
+                ca.which_depends(res_vec[rows], unknown_vec, 2, True)
+            rows = [i for i, nl in zip(rows, curved) if not nl]
         if not rows:
             return
         r, c, constant, value = constant_entries(ca.jacobian(res_vec[rows], unknown_vec))
@@ -154,6 +165,37 @@ class LinearForms:
             else:
                 total = ca.SX.binary(ca.OP_ADD if positive else ca.OP_SUB, total, acc)
         return total
+
+
+def _curved(rows, unknowns):
+    """Per row of the SX column ``rows``: True where it is certainly not linear in the SX
+    column ``unknowns``, from ``f(a) + f(b) - 2 f((a + b) / 2)`` at two fixed
+    pseudo-random points, every other symbol held at one value. A linear row's second
+    difference is rounding; a row that is curved but straight between the two points
+    passes, as does one whose values are not finite there: those are left to the exact
+    test."""
+    probe = ca.Function("probe", [unknowns], [rows], {"allow_free": True})
+    free = probe.free_sx()
+    if free:
+        probe = ca.Function("probe", [unknowns, ca.vertcat(*free)], [rows])
+    rng = np.random.default_rng(20261218)
+    others = [rng.uniform(0.5, 1.5, len(free))] if free else []
+    # unknowns of either sign, so a smooth absolute value (sqrt(m^2 + eps^2), straight away
+    # from zero) shows its bend between the points, and each at least 0.5 from its value
+    # at the other point (close points see little of a curve); the other symbols positive
+    n = unknowns.numel()
+    a = rng.uniform(-1.5, 1.5, n)
+    b = a + rng.choice([-1.0, 1.0], n) * rng.uniform(0.5, 1.5, n)
+    fa, fb, fm = (np.array(probe(u, *others)).ravel() for u in (a, b, 0.5 * (a + b)))
+    with np.errstate(invalid="ignore", over="ignore"):
+        second = np.abs(fa + fb - 2.0 * fm)
+        # against the change between the points, not the values: a large constant part
+        # (an elevation head) would hide the bend; the rounding of a linear row is of
+        # its values
+        change = np.abs(fa - fm) + np.abs(fb - fm)
+        size = np.abs(fa) + np.abs(fb) + 2.0 * np.abs(fm)
+        curved = second > CURVATURE * change + ROUNDING * size
+    return (curved & np.isfinite(second) & np.isfinite(size)).tolist()
 
 
 def _accumulate(out, atom, v):
