@@ -163,7 +163,12 @@ def structure(flat, merge_common=None, keep_potentials=False):
     # the variables whose derivative was taken (der() makes its symbol): alias elimination
     # keeps one of them as an alias set's canonical member. Which derivatives the
     # equations really use is read from their sparsity after elimination.
-    state_h = {d.of.h for d in _derivative_candidates(decls.values()) if d.order == 1}
+    derivative_decls = _derivative_candidates(decls.values())
+    state_h = {d.of.h for d in derivative_decls if d.order == 1}
+    # every variable's symbol and every derivative's in one column, made once: the passes
+    # below pick their vectors from it in C++ (a vertcat of Python SX objects costs
+    # 1.3-1.8 us an element, and they made five of about this size)
+    symbols = _SymbolColumn(list(decls.values()) + derivative_decls)
 
     # -- alias elimination
     equations, aliases = find_aliases(flat.equations, set(decls), state_h,
@@ -195,8 +200,8 @@ def structure(flat, merge_common=None, keep_potentials=False):
 
     lap("aliases")
     remaining = [v for h, v in decls.items() if h not in aliases]
-    pattern, der_decls, states, algebraic, unknowns, rows, matching = \
-        _match(res_vec, remaining)
+    pattern, der_decls, states, algebraic, unknowns, rows, matching, unknown_h = \
+        _match(res_vec, remaining, symbols=symbols)
     lap("matching")
 
     # -- potentials only constant-coefficient linear equations use (a network's node
@@ -213,12 +218,12 @@ def structure(flat, merge_common=None, keep_potentials=False):
         if reduced[2]:
             linear_h = {sym.element_hash() for sym in reduced[2]}
             kept = [v for v in remaining if v.h not in linear_h]
-            again = _match(reduced[1], kept, wide=reduced[4])
+            again = _match(reduced[1], kept, wide=reduced[4], symbols=symbols)
             if len(again[6]) == reduced[1].numel() == len(again[4]):
                 equations, res_vec, linear_syms, linear_exprs, _ = reduced
                 res = ca.vertsplit(res_vec)
                 remaining = kept
-                pattern, der_decls, states, algebraic, unknowns, rows, matching = again
+                pattern, der_decls, states, algebraic, unknowns, rows, matching, unknown_h = again
     stats["linear_eliminated"] = len(linear_syms)
     lap("loop_equations")
     if len(matching) < len(res) or len(res) != len(unknowns):
@@ -265,7 +270,10 @@ def structure(flat, merge_common=None, keep_potentials=False):
     derivative_rows = {i for i, j in matching.items() if j < len(states)}
     fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
     solved = {}  # unknown index -> (symbol, expression), in BLT order
-    unknown_vec = _vec(unknowns)  # one vector for both passes (1 us an element to make)
+    # one vector for both passes (renumbered by index reduction: made anew then)
+    unknown_vec = symbols.pick(unknown_h) if not dummies else None
+    if unknown_vec is None:
+        unknown_vec = _vec(unknowns)
     pivots = _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec)
     # the rows' widths are their incidence's, known here: no second sparsity call (its
     # propagation grew to 0.5 s at 9,999 components, over a loop row of 2,504 drops)
@@ -320,7 +328,9 @@ def structure(flat, merge_common=None, keep_potentials=False):
     # one vector each for the solved unknowns, their solutions and the targets: every
     # pass below takes them as they are (a list is converted element by element, 1 us each)
     targets_vec = _vec(list(alg) + list(state_der))
-    solved_vec, solved_def = _vec(solved_syms), _vec(solved_exprs)
+    # the solved unknowns in the order of ``solved``, which is keyed by unknown index
+    solved_vec = unknown_vec[list(solved)] if solved else _vec([])
+    solved_def = _vec(solved_exprs)
     if solved_syms:
         (solved_def,), (targets_vec,) = ca.substitute_inplace(
             [solved_vec], [solved_def], [targets_vec], False)
@@ -378,19 +388,25 @@ def structure(flat, merge_common=None, keep_potentials=False):
     def express(exprs):
         return ca.substitute(exprs, old_syms, new_exprs) if old_syms else exprs
 
-    paths, exprs, units = [], [], {}
+    paths, exprs, units, hashes = [], [], {}, []
     for v in flat.variables:
         paths.append(v.path)
         exprs.append(v.sym)
+        hashes.append(v.h)
         units[v.path] = v.unit
     for s in states:
         ds = derivative_symbol(s)
         name = f"der({describe_symbol(s.sym, s)})"
         paths.append(name)
         exprs.append(ds)
+        hashes.append(lookup(ds).h)
         units[name] = f"{getattr(s, 'unit', '1')}/s"
     # one vector in and out, kept for the compiler's ``out``
-    out_vec = ca.substitute([_vec(exprs)], old_syms, new_exprs)[0] if old_syms else _vec(exprs)
+    out_vec = symbols.pick(hashes)
+    if out_vec is None:
+        out_vec = _vec(exprs)
+    if old_syms:
+        out_vec = ca.substitute([out_vec], old_syms, new_exprs)[0]
     outputs = dict(zip(paths, ca.vertsplit(out_vec)))
     events = []
     for ev in flat.events:
@@ -732,19 +748,44 @@ def _sorted_derivatives(ders):
     return sorted(ders, key=lambda d: (d.order, d.of.path or ""))
 
 
+class _SymbolColumn:
+    """The symbols of ``decls`` (declarations) as one SX column, from which any subset is
+    picked by element hash in C++: an index list costs a fraction of a microsecond an
+    element, a vertcat of Python SX objects 1.3-1.8 us."""
+
+    def __init__(self, decls):
+        self.position = {d.h: k for k, d in enumerate(decls)}
+        self.column = _vec([d.sym for d in decls])
+
+    def pick(self, hashes):
+        """The column of the symbols with element hashes ``hashes``, in that order; None
+        if one is not among them (a symbol made after this column, by index reduction)."""
+        position = self.position
+        index = []
+        for h in hashes:
+            k = position.get(h)
+            if k is None:
+                return None
+            index.append(k)
+        return self.column[index] if index else ca.SX(0, 1)
+
+
 class _Pattern:
     """Which of the symbols of ``decls`` each residual uses, from one CasADi sparsity
     call; ``rows`` gives the incidence on any list of them (as :func:`incidence` would)."""
 
-    def __init__(self, residuals, decls, wide=()):
+    def __init__(self, residuals, decls, wide=(), symbols=None):
         """``residuals``: a column SX; ``decls``: declarations; ``wide``: indices of rows
-        known to be long, whose pattern is read by a call of their own."""
+        known to be long, whose pattern is read by a call of their own; ``symbols``: a
+        :class:`_SymbolColumn` to pick the declarations' symbols from."""
         self.n_rows = residuals.numel()
         self.column = {d.h: k for k, d in enumerate(decls)}
         self._cols = [[] for _ in range(self.n_rows)]
         if not (self.n_rows and decls):
             return
-        syms = ca.vertcat(*[d.sym for d in decls])
+        syms = symbols.pick([d.h for d in decls]) if symbols is not None else None
+        if syms is None:
+            syms = ca.vertcat(*[d.sym for d in decls])
         wide = sorted(set(wide))
         parts = [list(range(self.n_rows))]
         if wide:
@@ -773,15 +814,15 @@ class _Pattern:
         return out
 
 
-def _match(res_vec, remaining, wide=()):
+def _match(res_vec, remaining, wide=(), symbols=None):
     """Pattern, derivatives used, states, algebraic variables, unknowns (der(states)
-    then algebraics), incidence rows and a maximum matching of the residuals
-    ``res_vec`` on the variables ``remaining`` (``wide``: rows known to be long, see
-    :class:`_Pattern`)."""
+    then algebraics), incidence rows, a maximum matching of the residuals ``res_vec`` on
+    the variables ``remaining``, and the unknowns' element hashes (``wide``: rows known
+    to be long, see :class:`_Pattern`; ``symbols``: a :class:`_SymbolColumn`)."""
     # one sparsity pattern of the residuals on every derivative and variable symbol
     # serves the derivatives used, the incidence on the unknowns and that on the states
     candidates = _derivative_candidates(remaining)
-    pattern = _Pattern(res_vec, candidates + remaining, wide)
+    pattern = _Pattern(res_vec, candidates + remaining, wide, symbols)
     der_decls = _sorted_derivatives([candidates[k] for k in pattern.used_columns()
                                      if k < len(candidates)])
     # matching with states known: unknowns are der(states) and algebraics
@@ -790,10 +831,11 @@ def _match(res_vec, remaining, wide=()):
     algebraic = [v for v in remaining if v.h not in state_h]
     unknowns = [derivative_symbol(v) for v in states] + [v.sym for v in algebraic]
     first = {d.of.h: d for d in der_decls if d.order == 1}  # der(x) declarations by x
-    rows = pattern.rows([(first.get(v.h) or lookup(derivative_symbol(v))).h for v in states]
-                        + [v.h for v in algebraic])
+    unknown_h = [(first.get(v.h) or lookup(derivative_symbol(v))).h for v in states] \
+        + [v.h for v in algebraic]
+    rows = pattern.rows(unknown_h)
     return pattern, der_decls, states, algebraic, unknowns, rows, \
-        maximum_matching(rows, len(unknowns))
+        maximum_matching(rows, len(unknowns)), unknown_h
 
 
 def _check_well_posed(equations, variables, der_decls, flat):
