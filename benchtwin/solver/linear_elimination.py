@@ -40,10 +40,11 @@ CANCELLATION = 1e-12
 WIDE_ROW = 64
 
 
-def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
+def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None, syms=None):
     """Eliminate those of ``unknowns`` (declarations, with ``.sym``) that only
     constant-coefficient linear equations use. ``rows_using``: the indices of the
-    equations that use any of them, if known (only those are differentiated).
+    equations that use any of them, if known (only those are differentiated); ``syms``:
+    the unknowns' symbols as one SX column, if the caller has it.
 
     Returns ``(equations, res_vec, eliminated, expressions, wide)``: the equations with
     the pivot rows removed and the other linear rows combined, their residual vector,
@@ -56,7 +57,8 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
     """
     if not equations or not unknowns:
         return equations, res_vec, [], [], []
-    syms = ca.vertcat(*[u.sym for u in unknowns])
+    if syms is None:
+        syms = ca.vertcat(*[u.sym for u in unknowns])
     n_rows, n_cols = res_vec.numel(), syms.numel()
     subset = np.arange(n_rows) if rows_using is None else np.asarray(sorted(rows_using), int)
     rows_of, cols_of, constant, value = constant_entries(
@@ -165,22 +167,27 @@ def eliminate_linear_only(equations, res_vec, unknowns, rows_using=None):
 
     pivots = {r for r in row_ids if r not in rows}
     combined = sorted(rows)
-    combined_res = ca.vertsplit(_times([rows[r] for r in combined], syms, n_cols)
-                                + _times([constant[r] for r in combined], base, len(row_ids))) \
-        if combined else []
-    combined = dict(zip(combined, combined_res))
-    kept, wide = [], []
+    combined_vec = _times([rows[r] for r in combined], syms, n_cols) \
+        + _times([constant[r] for r in combined], base, len(row_ids)) if combined else None
+    combined_res = dict(zip(combined, ca.vertsplit(combined_vec))) if combined else {}
+    kept, wide, kept_rows = [], [], []
     for r, e in enumerate(equations):
         if r in pivots:
             continue
-        if r in combined:
+        if r in combined_res:
             # a loop equation (drops around a cycle) in place of one of its rows
-            e = FlatEquation(combined[r], e.origin,
+            e = FlatEquation(combined_res[r], e.origin,
                              (e.label + ", " if e.label else "") + "combined", e.kind)
             if len(constant[r]) > WIDE_ROW:
                 wide.append(len(kept))
         kept.append(e)
-    return kept, column([e.residual for e in kept]), eliminated, full, wide
+        kept_rows.append(r)
+    # the residual vector from the given one, in C++: the combined rows written in, the
+    # pivot rows left out (a vertcat of the kept residuals cost 1.3 us each)
+    res_new = ca.SX(res_vec)
+    if combined:
+        res_new[combined] = combined_vec
+    return kept, res_new[kept_rows] if kept_rows else column([]), eliminated, full, wide
 
 
 def _times(row_dicts, syms, n_cols):

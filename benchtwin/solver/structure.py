@@ -175,18 +175,22 @@ def structure(flat, merge_common=None, keep_potentials=False):
                                       lambda h: decls[h], {})
     stats["aliases"] = len(aliases)
     if aliases:
-        old, canons, signs = [], [], []
+        old, old_h, canons, signs = [], [], [], []
         for h, (canon, sign) in aliases.items():
             d = decls[h]
             old.append(d.sym)
+            old_h.append(h)
             canons.append(canon)
             signs.append(sign)
             if d.der_sym is not None:
                 old.append(d.der_sym)
+                old_h.append(lookup(d.der_sym).h)
                 canons.append(derivative_symbol(lookup(canon)))
                 signs.append(sign)
         # one vector product instead of one Python-level CasADi operation per alias
-        old_vec = ca.vertcat(*old)
+        old_vec = symbols.pick(old_h)
+        if old_vec is None:
+            old_vec = ca.vertcat(*old)
         new_vec = ca.vertcat(*canons) * ca.DM(signs)
         # one vector in and out: the sparsity pattern below takes it as it is
         res_vec = ca.substitute(_vec([e.residual for e in equations]), old_vec, new_vec)
@@ -214,7 +218,8 @@ def structure(flat, merge_common=None, keep_potentials=False):
         columns = {j for j, _ in lin}
         reduced = eliminate_linear_only(
             equations, res_vec, [v for _, v in lin],
-            rows_using=[i for i, r in enumerate(rows) if not columns.isdisjoint(r)])
+            rows_using=[i for i, r in enumerate(rows) if not columns.isdisjoint(r)],
+            syms=symbols.pick([v.h for _, v in lin]))
         if reduced[2]:
             linear_h = {sym.element_hash() for sym in reduced[2]}
             kept = [v for v in remaining if v.h not in linear_h]
