@@ -109,6 +109,19 @@ def test_the_bound_check_is_made_once_for_every_grid_length(monkeypatch):
     assert made == [1]
 
 
+def test_a_pickled_system_still_names_the_reversed_hose():
+    # a system sent to a study worker travels without its structured DAE: the check then
+    # reads the bounded outputs from its out Function
+    import pickle
+
+    from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
+    csys = CompiledSystem(structure(flatten(loop(True, backwards_hose=True))))
+    copy = pickle.loads(pickle.dumps(csys))
+    assert copy.sdae is None
+    with pytest.warns(BoundWarning, match=r"hose\.(port_a\.|port_b\.)?m_flow = -"):
+        Simulator(copy).simulate(100.0, dt=10.0, inputs=INPUTS)
+
+
 def test_a_bound_on_a_nonlinear_time_dependent_output_is_checked():
     # a bounded variable whose value is neither an unknown nor a constant multiple of
     # one (y = k x^2 - t/10): the check evaluates its expression, time included
