@@ -22,7 +22,8 @@ one run, so the ratios compare like with like on a noisy machine. The
 final-state difference to the hand-written model is printed beside each
 ratio. ``--quick`` runs the small sizes only (under a minute); the full run
 adds 1,000 to 10,000 components, the peak resident memory of the largest
-case (in a fresh subprocess) and C code generation.
+case (in a fresh subprocess) and C code generation. Last, the time to a first
+simulation from a fresh interpreter, imports included (:mod:`first_run`).
 """
 
 import argparse
@@ -41,6 +42,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
+import first_run  # noqa: E402
 import handwritten  # noqa: E402
 import handwritten_loop  # noqa: E402
 import handwritten_two_way  # noqa: E402
@@ -500,6 +502,10 @@ def main(argv=None):
     erows = [engine_case(k, repeats, compile_c=(k == 4 and not args.quick)) for k in cylinders]
     slope, oslope = exponent(lrows), exponent(orows)
     print_tables(lrows, erows, slope, orows, oslope)
+    # the wait before a first result in a fresh process (imports included), small models
+    frows = first_run.measure(3 if args.quick else 5)
+    print()
+    first_run.print_table(frows)
     print(f"\nsuite wall time {time.perf_counter() - wall:.1f} s; "
           f"peak RSS of this process {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     if args.plot or not args.quick:
@@ -524,7 +530,7 @@ def main(argv=None):
                           "handwritten_loop_simulate_s": None, "details": r})
         with open(args.json, "w") as fh:
             json.dump({"cases": cases, "build_exponent": slope,
-                       "build_exponent_one_way": oslope}, fh, indent=1)
+                       "build_exponent_one_way": oslope, "first_run": frows}, fh, indent=1)
     return lrows, erows, slope
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..components.gcpause import gc_paused
 from ..components.variables import time
 from ..errors import InputError, ParameterRangeError
 from .buffers import call_into_numpy
@@ -242,6 +243,7 @@ class CompiledSystem:
     z_init : Function (x, z, p, u, t) -> z_guess, start guesses refined (see StructuredDAE.z_init)
     """
 
+    @gc_paused
     def __init__(self, sdae, tunable=None):
         self.sdae = sdae
         self.info = system_info(sdae)
@@ -441,6 +443,7 @@ class CompiledSystem:
         """'idas' for a DAE, 'cvodes' for an ODE."""
         return "idas" if self.nz else "cvodes"
 
+    @gc_paused
     def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None,
                    calc_ic=True):
         """Integrator over normalized ``grid`` (tau from 0 to 1), cached.
