@@ -257,3 +257,18 @@ def test_side_by_side_tools_build_with_tunable():
                                     rtols=(1e-6,), tunable=["rad0.UA"])
     (ours, floor), = rows.values()
     assert ours[0] > 10 and floor[0] > 10
+
+
+def test_first_run_children_report_their_stages_and_agree_on_the_final_state():
+    import first_run
+    reports = {tool: first_run.run_child(first_run.CHILDREN[("ladder 47", tool)])
+               for tool in ("benchtwin", "hand-written CasADi")}
+    for report, wall in reports.values():
+        assert set(report) >= {"imports", "build", "simulate"}
+        assert all(report[k] > 0 for k in ("imports", "build", "simulate"))
+        # the child's own stages happen inside the process the parent timed
+        assert report["imports"] + report["build"] + report["simulate"] < wall
+    bt_T = reports["benchtwin"][0]["final_T_jacket"]
+    hw_T = reports["hand-written CasADi"][0]["final_T_jacket"]
+    assert bt_T - ladder.T0 > 3.0  # the jacket warms: agreement is not trivial
+    assert abs(bt_T - hw_T) < 1e-4  # rtol 1e-6 on both
