@@ -40,9 +40,9 @@ t0 = time.perf_counter()
 CHILDREN = {
     ("cooling_loop", "benchtwin"): """
 import benchtwin, pandas  # the example's run() reads its input schedule as a table
-t1 = time.perf_counter()
 sys.path.insert(0, ROOT)
-from examples import cooling_loop
+from examples import cooling_loop  # and the library's parts it is built of
+t1 = time.perf_counter()
 csys = benchtwin.build(cooling_loop.build())
 t2 = time.perf_counter()
 res = cooling_loop.run(system=csys)
@@ -53,9 +53,9 @@ print(json.dumps({"imports": t1 - t0, "build": t2 - t1, "simulate": t3 - t2}))
 import numpy as np
 import benchtwin
 from benchtwin.solver import CompiledSystem, Simulator, flatten, structure
-t1 = time.perf_counter()
 sys.path.insert(0, HERE)
-import ladder
+import ladder  # the library's parts the ladder is built of: imports, as the user's would be
+t1 = time.perf_counter()
 system = ladder.cooling_ladder(10)
 csys = CompiledSystem(structure(flatten(system)))
 grid = np.linspace(0.0, 600.0, 61)
