@@ -44,6 +44,34 @@ def test_bouncing_ball_impact_times():
     assert np.min(res["ball.h"]) > -1e-6
 
 
+def test_event_conditions_are_scanned_in_one_call_per_span_not_per_output_point(monkeypatch):
+    from benchtwin.solver.simulate import Simulator
+    calls = {"point": 0, "mapped": 0}
+    point, mapped = Simulator._g, Simulator._g_columns
+
+    def counted_point(self, *a):
+        calls["point"] += 1
+        return point(self, *a)
+
+    def counted_mapped(self, *a):
+        calls["mapped"] += 1
+        return mapped(self, *a)
+
+    monkeypatch.setattr(Simulator, "_g", counted_point)
+    monkeypatch.setattr(Simulator, "_g_columns", counted_mapped)
+    s = Component("ball_sys")
+    s.ball = BouncingBall("ball", e=0.8, h0=1.0)
+    res = bt.simulate(s, 2.5, dt=1e-3, rtol=1e-10, atol=1e-12)
+    n_events = len(res.events)
+    assert n_events == 4 and len(res.t) == 2501  # impacts at 0.45, 1.17, 1.75 and 2.21 s
+    # one scan per span between events (and the last), each over all its points; the
+    # point-wise calls are the root finder's, a few dozen per impact, not one per point
+    assert calls["mapped"] == n_events + 1
+    assert calls["point"] < 60 * n_events < len(res.t)
+    t1 = np.sqrt(2 * 1.0 / 9.81)
+    assert res.events[0][0] == pytest.approx(t1, abs=1e-7)
+
+
 class Heater(Component):
     """Thermostat with hysteresis: heating on below 340 K, off above 350 K."""
 

@@ -431,6 +431,14 @@ class CompiledSystem:
             cache[n] = self.out.map(n)
         return cache[n]
 
+    def event_map(self, n):
+        """``events`` mapped over ``n`` time points, built once per ``n``."""
+        cache = self.__dict__.setdefault("_maps", {})
+        key = ("events", n)
+        if key not in cache:
+            cache[key] = self.events.map(n)
+        return cache[key]
+
     @property
     def last_integrator_stats(self):
         """Statistics of the last span integrated (IDAS/CVODES steps, iterations,

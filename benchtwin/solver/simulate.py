@@ -401,19 +401,26 @@ class Simulator:
         if not self.s.events:
             return None
         span = pts[-1] - pts[0]
-        u_of = lambda tt: ua + (tt - pts[0]) / span * (ub - ua)  # noqa: E731
-        g_prev = self._g(x0, z0, p, u_of(pts[0]), pts[0])
-        for j in range(1, len(pts)):
-            g = self._g(xs[:, j - 1], zs[:, j - 1], p, u_of(pts[j]), pts[j])
-            crossed = [i for i, ev in enumerate(self.s.events)
-                       if _crosses(g_prev[i], g[i], ev.direction)]
-            if crossed:
-                xa = x0 if j == 1 else xs[:, j - 2]
-                za = z0 if j == 1 else zs[:, j - 2]
-                return self._locate(pts[j - 1], pts[j], xa, za, g_prev, g, crossed, p, ua, ub,
-                                    pts[0], span, rtol, atol)
-            g_prev = g
-        return None
+        # the conditions at every output point from one mapped call: a call per point cost
+        # 0.1 ms through the bindings, most of a crank-angle run with 7,000 output points
+        g = self._g_columns(np.column_stack([x0, xs]), np.column_stack([z0, zs]), p,
+                            ua[:, None] + (pts - pts[0]) / span * (ub - ua)[:, None], pts)
+        j = _first_crossed_interval(g, [ev.direction for ev in self.s.events])
+        if j is None:
+            return None
+        crossed = [i for i, ev in enumerate(self.s.events)
+                   if _crosses(g[i, j - 1], g[i, j], ev.direction)]
+        xa = x0 if j == 1 else xs[:, j - 2]
+        za = z0 if j == 1 else zs[:, j - 2]
+        return self._locate(pts[j - 1], pts[j], xa, za, g[:, j - 1], g[:, j], crossed, p, ua,
+                            ub, pts[0], span, rtol, atol)
+
+    def _g_columns(self, xs, zs, p, us, ts):
+        """Event conditions (rows) at each column of the states ``xs``, algebraics ``zs``
+        and inputs ``us`` and at times ``ts``, one mapped call."""
+        n = len(ts)
+        P = np.repeat(np.asarray(p, dtype=float).reshape(-1, 1), n, axis=1)
+        return np.array(self.c.event_map(n)(xs, zs, P, us, np.reshape(ts, (1, -1))))
 
     def _locate(self, ta, tb, xa, za, ga, gb, crossed, p, ua, ub, t_span0, span, rtol, atol):
         """Illinois iteration on the earliest crossing in (ta, tb]."""
@@ -517,6 +524,17 @@ def _distinct_bounds(bounds, exprs):
             merged[key] = (path, e, lo, hi, nominal, sign)
     out = [(p, lo, hi, nom, sg) for p, _, lo, hi, nom, sg in merged.values()]
     return out, [m[1] for m in merged.values()]
+
+
+def _first_crossed_interval(g, directions):
+    """The first ``j`` at which some condition (row of ``g``) crosses between columns
+    ``j - 1`` and ``j`` as :func:`_crosses` says, or None."""
+    a, b = g[:, :-1], g[:, 1:]
+    d = np.asarray(directions).reshape(-1, 1)
+    up = (d >= 0) & (a < 0) & (b >= 0)
+    down = (d <= 0) & (a > 0) & (b <= 0)
+    hits = np.nonzero(np.any(up | down, axis=0))[0]
+    return int(hits[0]) + 1 if hits.size else None
 
 
 def _crosses(a, b, direction):
