@@ -45,7 +45,7 @@ def test_bouncing_ball_impact_times():
 
 
 def test_event_conditions_are_scanned_in_one_call_per_span_not_per_output_point(monkeypatch):
-    from benchtwin.solver.simulate import Simulator
+    from benchtwin.solver.simulate import SCAN_POINTS, Simulator
     calls = {"point": 0, "mapped": 0}
     point, mapped = Simulator._g, Simulator._g_columns
 
@@ -64,12 +64,35 @@ def test_event_conditions_are_scanned_in_one_call_per_span_not_per_output_point(
     res = bt.simulate(s, 2.5, dt=1e-3, rtol=1e-10, atol=1e-12)
     n_events = len(res.events)
     assert n_events == 4 and len(res.t) == 2501  # impacts at 0.45, 1.17, 1.75 and 2.21 s
-    # one scan per span between events (and the last), each over all its points; the
-    # point-wise calls are the root finder's, a few dozen per impact, not one per point
-    assert calls["mapped"] == n_events + 1
+    # each span between events (and the last) scanned by mapped calls of SCAN_POINTS
+    # points, up to its first crossing; the point-wise calls are the root finder's, a few
+    # dozen per impact, not one per point
+    per_span = -(-len(res.t) // SCAN_POINTS)
+    assert n_events + 1 <= calls["mapped"] <= (n_events + 1) * per_span
     assert calls["point"] < 60 * n_events < len(res.t)
     t1 = np.sqrt(2 * 1.0 / 9.81)
     assert res.events[0][0] == pytest.approx(t1, abs=1e-7)
+
+
+@pytest.mark.parametrize("chunk", [1, 2, 3])
+def test_event_scan_in_small_chunks_finds_the_same_events(monkeypatch, chunk):
+    import sys
+    simulate_module = sys.modules["benchtwin.solver.simulate"]  # the name is a function too
+
+    def impacts():
+        s = Component("ball_sys")
+        s.ball = BouncingBall("ball", e=0.8, h0=1.0)
+        res = bt.simulate(s, 2.5, dt=1e-2, rtol=1e-10, atol=1e-12)
+        return [t for t, _, _ in res.events], res["ball.h"]
+
+    whole, h_whole = impacts()
+    # a few points a call: crossings fall on every position within a chunk and across
+    # chunk boundaries, and the last chunk is padded
+    monkeypatch.setattr(simulate_module, "SCAN_POINTS", chunk)
+    chunked, h_chunked = impacts()
+    assert len(whole) == 4
+    assert chunked == whole
+    assert np.array_equal(h_chunked, h_whole)
 
 
 class Heater(Component):

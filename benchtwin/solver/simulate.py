@@ -401,19 +401,29 @@ class Simulator:
         if not self.s.events:
             return None
         span = pts[-1] - pts[0]
-        # the conditions at every output point from one mapped call: a call per point cost
-        # 0.1 ms through the bindings, most of a crank-angle run with 7,000 output points
-        g = self._g_columns(np.column_stack([x0, xs]), np.column_stack([z0, zs]), p,
-                            ua[:, None] + (pts - pts[0]) / span * (ub - ua)[:, None], pts)
-        j = _first_crossed_interval(g, [ev.direction for ev in self.s.events])
-        if j is None:
+        X, Z = np.column_stack([x0, xs]), np.column_stack([z0, zs])
+        U = ua[:, None] + (pts - pts[0]) / span * (ub - ua)[:, None]
+        directions = [ev.direction for ev in self.s.events]
+        # the conditions at the output points by mapped calls of SCAN_POINTS + 1 points
+        # (a call per point cost 0.1 ms through the bindings, most of a crank-angle run
+        # with 7,000 output points), up to the first chunk that holds a crossing only:
+        # what comes after it is integrated again once the event is applied
+        for start in range(0, len(pts) - 1, SCAN_POINTS):
+            # the last chunk padded with its last point (no interval crosses onto itself),
+            # so every call has the one size whose map is built once
+            cols = np.minimum(np.arange(start, start + SCAN_POINTS + 1), len(pts) - 1)
+            g = self._g_columns(X[:, cols], Z[:, cols], p, U[:, cols], pts[cols])
+            local = _first_crossed_interval(g, directions)
+            if local is not None:
+                break
+        else:
             return None
-        crossed = [i for i, ev in enumerate(self.s.events)
-                   if _crosses(g[i, j - 1], g[i, j], ev.direction)]
+        j, ga, gb = start + local, g[:, local - 1], g[:, local]
+        crossed = [i for i, ev in enumerate(self.s.events) if _crosses(ga[i], gb[i], ev.direction)]
         xa = x0 if j == 1 else xs[:, j - 2]
         za = z0 if j == 1 else zs[:, j - 2]
-        return self._locate(pts[j - 1], pts[j], xa, za, g[:, j - 1], g[:, j], crossed, p, ua,
-                            ub, pts[0], span, rtol, atol)
+        return self._locate(pts[j - 1], pts[j], xa, za, ga, gb, crossed, p, ua, ub, pts[0],
+                            span, rtol, atol)
 
     def _g_columns(self, xs, zs, p, us, ts):
         """Event conditions (rows) at each column of the states ``xs``, algebraics ``zs``
@@ -524,6 +534,10 @@ def _distinct_bounds(bounds, exprs):
             merged[key] = (path, e, lo, hi, nominal, sign)
     out = [(p, lo, hi, nom, sg) for p, _, lo, hi, nom, sg in merged.values()]
     return out, [m[1] for m in merged.values()]
+
+
+#: output points an event scan evaluates per call (:meth:`Simulator._first_crossing`)
+SCAN_POINTS = 512
 
 
 def _first_crossed_interval(g, directions):
