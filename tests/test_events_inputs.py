@@ -95,6 +95,42 @@ def test_event_scan_in_small_chunks_finds_the_same_events(monkeypatch, chunk):
     assert np.array_equal(h_chunked, h_whole)
 
 
+class Sawtooth(Component):
+    """``x' = 1/T`` from 0, reset to 0 when it reaches 1: an event every ``T`` s."""
+
+    def __init__(self, name, period=0.1):
+        super().__init__(name)
+        self.T = self.parameter("T", period, unit="s", min=1e-6)
+        self.x = self.variable("x", start=0.0)
+        self.event(self.x - 1.0, direction=1, reinit={self.x: 0.0}, label="reset")
+
+    def equations(self):
+        return [der(self.x) == 1.0 / self.T]
+
+
+def test_periodic_events_cost_a_run_linear_in_its_length(monkeypatch):
+    from benchtwin.solver.simulate import Simulator
+    integrated = []
+    real = Simulator._integrate
+
+    def counted(self, pts, *a, **kw):
+        integrated.append(len(pts) - 1)
+        return real(self, pts, *a, **kw)
+
+    monkeypatch.setattr(Simulator, "_integrate", counted)
+    s = Component("saw_sys")
+    s.saw = Sawtooth("saw", period=0.1)
+    res = bt.simulate(s, 10.0, dt=1e-3, rtol=1e-10, atol=1e-12)
+    times = np.array([t for t, _, _ in res.events])
+    assert len(times) == 99  # every 0.1 s; the 100th falls on t_end, past the last interval
+    assert np.allclose(times, 0.1 * np.arange(1, 100), atol=1e-8)
+    assert np.max(res["saw.x"]) <= 1.0 + 1e-6
+    # the points integrated, the root finder's short spans included: a few times the grid.
+    # With every piece running to the end of the span, each reset integrated the rest of
+    # the run again: about 50 times the grid here
+    assert sum(integrated) < 5 * len(res.t)
+
+
 class Heater(Component):
     """Thermostat with hysteresis: heating on below 340 K, off above 350 K."""
 

@@ -163,19 +163,31 @@ class Simulator:
         events = []
         k = 0  # index of the last grid point filled
         ta = grid[0]
+        # output points a piece of integration may span (unbounded without events).
+        # Everything integrated past an event is integrated again from it, so with events
+        # every cycle (a spark) whole-span pieces made a run quadratic in its length; after
+        # an event a piece spans twice the points the last one took to its event, and
+        # twice as many again each time it reaches its end without one
+        lookahead = FIRST_LOOKAHEAD if self.s.events else None
         for tb in edges:
             while True:
                 # output points after k up to tb (the grid is sorted): one binary search,
                 # not a Python pass over a crank-degree grid of thousands of points
                 end = int(np.searchsorted(grid, tb + 1e-12 * max(1, abs(tb)), side="right"))
-                idx = list(range(k + 1, max(end, k + 1)))
+                stop = max(end, k + 1)
+                truncated = lookahead is not None and stop - (k + 1) > lookahead
+                if truncated:
+                    stop = k + 1 + lookahead
+                idx = np.arange(k + 1, stop)
                 pts = np.concatenate([[ta], grid[idx]])
-                if pts[-1] < tb:
+                t_piece = pts[-1] if truncated else tb
+                if not truncated and pts[-1] < tb:
                     pts = np.append(pts, tb)
                 if len(pts) < 2 or pts[-1] - pts[0] <= 0:
                     break
                 ua = np.array([sg.at(ta) for sg in signals])
-                ub = np.array([sg.before(tb) if not sg.linear else sg.at(tb) for sg in signals])
+                ub = np.array([sg.before(tb) if not sg.linear else sg.at(t_piece)
+                               for sg in signals])
                 xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver, max_step,
                                          z_solved=z_solved)
                 hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub, rtol, atol)
@@ -185,8 +197,13 @@ class Simulator:
                     Z[:, k + 1:k + 1 + n_out] = zs[:, :n_out]
                     P[:, k + 1:k + 1 + n_out] = p[:, None]
                     k += n_out
-                    x, z, ta = xs[:, -1], zs[:, -1], tb
+                    x, z = xs[:, -1], zs[:, -1]
                     z_solved = False
+                    if truncated:
+                        ta = t_piece
+                        lookahead *= 2
+                        continue
+                    ta = tb
                     if tb in bps and self.c.nz:
                         # inputs jump at tb: the algebraics jump with them, so the row
                         # at tb holds right-continuous values, as the inputs do
@@ -196,7 +213,8 @@ class Simulator:
                             Z[:, k] = z
                     break
                 j, ev_index, te, xe, ze = hit  # crossing after pts[j]
-                n_out = sum(1 for i in idx if grid[i] < te)
+                n_out = int(np.searchsorted(grid[idx], te, side="left"))  # points before te
+                lookahead = max(MIN_LOOKAHEAD, 2 * (n_out + 1))
                 X[:, k + 1:k + 1 + n_out] = xs[:, :n_out]
                 Z[:, k + 1:k + 1 + n_out] = zs[:, :n_out]
                 P[:, k + 1:k + 1 + n_out] = p[:, None]
@@ -535,6 +553,11 @@ def _distinct_bounds(bounds, exprs):
     out = [(p, lo, hi, nom, sg) for p, _, lo, hi, nom, sg in merged.values()]
     return out, [m[1] for m in merged.values()]
 
+
+#: output points of the first piece of integration of a system with events, and the fewest
+#: a piece spans after an event (see ``_simulate``)
+FIRST_LOOKAHEAD = 2048
+MIN_LOOKAHEAD = 64
 
 #: output points an event scan evaluates per call (:meth:`Simulator._first_crossing`)
 SCAN_POINTS = 512
