@@ -437,7 +437,7 @@ class Simulator:
         else:
             return None
         j, ga, gb = start + local, g[:, local - 1], g[:, local]
-        crossed = [i for i, ev in enumerate(self.s.events) if _crosses(ga[i], gb[i], ev.direction)]
+        crossed = np.flatnonzero(_crossing(ga, gb, directions)).tolist()
         xa = x0 if j == 1 else xs[:, j - 2]
         za = z0 if j == 1 else zs[:, j - 2]
         return self._locate(pts[j - 1], pts[j], xa, za, ga, gb, crossed, p, ua, ub, pts[0],
@@ -461,6 +461,7 @@ class Simulator:
             return xs[:, -1], zs[:, -1]
 
         uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
+        directions = [ev.direction for ev in self.s.events]
         i = crossed[0]
         lo, hi, glo, ghi = ta, tb, ga[i], gb[i]
         side = 0
@@ -470,7 +471,8 @@ class Simulator:
             tm = min(max(tm, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
             xm, zm = state_at(tm)
             gm = self._g(xm, zm, p, uu(tm), tm)
-            earlier = [k for k in crossed if _crosses(ga[k], gm[k], self.s.events[k].direction)]
+            crosses = _crossing(ga, gm, directions)
+            earlier = [k for k in crossed if crosses[k]]
             if earlier:
                 if earlier[0] != i:  # another event crosses first: bracket that one
                     i = earlier[0]
@@ -563,20 +565,17 @@ MIN_LOOKAHEAD = 64
 SCAN_POINTS = 512
 
 
+def _crossing(a, b, directions):
+    """Elementwise: does a condition going from ``a`` to ``b`` cross zero the way its event
+    asks (direction +1 upward, -1 downward, 0 either; broadcast against ``a`` and ``b``)?
+    It crosses when it leaves a nonzero value for zero or the other sign."""
+    d = np.asarray(directions)
+    return ((d >= 0) & (a < 0) & (b >= 0)) | ((d <= 0) & (a > 0) & (b <= 0))
+
+
 def _first_crossed_interval(g, directions):
     """The first ``j`` at which some condition (row of ``g``) crosses between columns
-    ``j - 1`` and ``j`` as :func:`_crosses` says, or None."""
-    a, b = g[:, :-1], g[:, 1:]
-    d = np.asarray(directions).reshape(-1, 1)
-    up = (d >= 0) & (a < 0) & (b >= 0)
-    down = (d <= 0) & (a > 0) & (b <= 0)
-    hits = np.nonzero(np.any(up | down, axis=0))[0]
+    ``j - 1`` and ``j`` (see :func:`_crossing`), or None."""
+    hit = _crossing(g[:, :-1], g[:, 1:], np.reshape(directions, (-1, 1)))
+    hits = np.nonzero(np.any(hit, axis=0))[0]
     return int(hits[0]) + 1 if hits.size else None
-
-
-def _crosses(a, b, direction):
-    if direction >= 0 and a < 0 <= b and not (a == 0):
-        return True
-    if direction <= 0 and a > 0 >= b and not (a == 0):
-        return True
-    return False
