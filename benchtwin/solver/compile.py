@@ -426,18 +426,17 @@ class CompiledSystem:
 
     def output_map(self, n):
         """``out`` mapped over ``n`` time points, built once per ``n``."""
-        cache = self.__dict__.setdefault("_maps", {})
-        if n not in cache:
-            cache[n] = self.out.map(n)
-        return cache[n]
+        return self._mapped("out", n)
 
     def event_map(self, n):
         """``events`` mapped over ``n`` time points, built once per ``n``."""
+        return self._mapped("events", n)
+
+    def _mapped(self, name, n):
         cache = self.__dict__.setdefault("_maps", {})
-        key = ("events", n)
-        if key not in cache:
-            cache[key] = self.events.map(n)
-        return cache[key]
+        if (name, n) not in cache:
+            cache[name, n] = getattr(self, name).map(n)
+        return cache[name, n]
 
     @property
     def last_integrator_stats(self):
@@ -451,7 +450,6 @@ class CompiledSystem:
         """'idas' for a DAE, 'cvodes' for an ODE."""
         return "idas" if self.nz else "cvodes"
 
-    @gc_paused
     def integrator(self, grid, rtol=1e-8, atol=1e-10, solver=None, max_step=None, method=None,
                    calc_ic=True):
         """Integrator over normalized ``grid`` (tau from 0 to 1), cached.
