@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import InputError, SimulationError
 from ..solver.compile import span_idas_options, state_tolerance_scale
 from ..solver.initialize import consistent_initial
+from ..solver.messages import collected, failure_summary, solver_reason
 
 
 #: integrator steps per span before giving up
@@ -327,7 +328,10 @@ class Trajectory:
         J = None
         if jacobian and k and self.jacobian_method == "sensitivities":
             try:
-                yv, jv = self._fj(theta, self.p_base, self.x_base, self._zguess)
+                # a failed sensitivity integration prints every input of the inner
+                # integrators (hundreds of lines): collected, and dropped on failure
+                with collected():
+                    yv, jv = self._fj(theta, self.p_base, self.x_base, self._zguess)
                 yv = np.array(yv).ravel()
                 J = np.array(ca.DM(jv)).reshape(len(yv), k)
             except RuntimeError:
@@ -353,11 +357,16 @@ class Trajectory:
 
     def _values(self, theta):
         try:
-            return np.array(self._f(theta, self.p_base, self.x_base, self._zguess)).ravel()
+            with collected() as said:
+                return np.array(self._f(theta, self.p_base, self.x_base,
+                                        self._zguess)).ravel()
         except RuntimeError as exc:
-            lines = [ln for ln in str(exc).splitlines() if ln.strip()]
-            raise SimulationError(f"simulation on the measured inputs failed: "
-                                  f"{lines[-1] if lines else exc}",
+            # the spans' integrators run in normalized time: the solver's own time is not
+            # the record's, so only what it says of the failure is kept
+            reason = solver_reason(said.getvalue())
+            raise SimulationError("simulation on the measured inputs failed"
+                                  + (f": {reason}" if reason else "")
+                                  + f" ({failure_summary(str(exc))})",
                                   hint="check the parameter values and bounds") from None
 
 

@@ -19,6 +19,7 @@ from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import make_signals
+from .messages import collected, failure_summary, name_rows, solver_reason
 from .results import Result
 from .sx import constant_entries
 
@@ -27,6 +28,19 @@ from .sx import constant_entries
 #: a result is flagged: the width of the smooth flow laws' rounding (1e-4 kg/s on a
 #: 1 kg/s coolant flow), below which a "reversed" flow is rounding, not physics
 BOUND_SLACK = 1e-4
+
+
+class _Described:
+    """Equations as text, printed only when indexed (an error names one of thousands)."""
+
+    def __init__(self, equations):
+        self.equations = equations
+
+    def __len__(self):
+        return len(self.equations)
+
+    def __getitem__(self, k):
+        return self.equations[k].describe()
 
 
 class Simulator:
@@ -372,22 +386,28 @@ class Simulator:
             args["z0"] = z
         outputs = ("xf", "zf") if self.c.nz else ("xf",)
         try:
-            try:
-                sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
-            except RuntimeError as exc:
-                if not (z_solved and "IDACalcIC" in str(exc)):
-                    raise
-                # IDAS's own consistency pass can fail where z already solves the
-                # equations to their rounding (tight tolerances on a large network, its
-                # line search finds no smaller residual): start from z as it is
-                F = self.c.integrator(tau, rtol, atol, solver, ms,
-                                      self._method, calc_ic=False)
-                sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
+            # what the solver prints while failing is read into the error, not shown
+            with collected() as said:
+                try:
+                    sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
+                except RuntimeError as exc:
+                    if not (z_solved and "IDACalcIC" in str(exc)):
+                        raise
+                    # IDAS's own consistency pass can fail where z already solves the
+                    # equations to their rounding (tight tolerances on a large network,
+                    # its line search finds no smaller residual): start from z as it is
+                    said.seek(0)
+                    said.truncate()
+                    F = self.c.integrator(tau, rtol, atol, solver, ms,
+                                          self._method, calc_ic=False)
+                    sol, self.c.integrator_stats = call_into_numpy(F, args, outputs)
         except RuntimeError as exc:
-            msg = str(exc).strip().splitlines()
+            info = self.c.info
+            reason = name_rows(solver_reason(said.getvalue(), t0, span), info.x_paths,
+                               _Described(info.alg_origins))
             raise SimulationError(
-                f"the integrator failed between t = {pts[0]:.6g} s and {pts[-1]:.6g} s: "
-                f"{msg[-1] if msg else exc}",
+                f"the integrator failed between t = {pts[0]:.6g} s and {pts[-1]:.6g} s"
+                + (f", {reason}" if reason else "") + f" ({failure_summary(str(exc))})",
                 hint="tighten or loosen rtol/atol, check parameters for unphysical values, "
                      "or give max_step") from None
         xs = sol["xf"]
