@@ -103,3 +103,10 @@ def test_rows_are_named_after_the_states_and_equations():
         "at t = 1 s; the equation hose.m_flow law became infinite or NaN"
     # a row beyond the names stays as CasADi said it
     assert "row 5" in name_rows("Inf detected for output ode, at (row 5, col 0)", [], [])
+
+
+def test_without_a_stderr_at_all_output_is_dropped_as_before(monkeypatch):
+    monkeypatch.setattr(sys, "stderr", None)
+    with collected() as buf:
+        print("x", file=sys.stderr)
+    assert buf.getvalue() == "x\n" and sys.stderr is None

@@ -32,11 +32,12 @@ class _Router:
         self.target = target
 
     def write(self, text):
-        buf = getattr(_local, "buffer", None)
-        return (self.target if buf is None else buf).write(text)
+        out = getattr(_local, "buffer", None) or self.target
+        # no stream at all (pythonw, some embedded interpreters): dropped, as before
+        return out.write(text) if out is not None else len(text)
 
     def flush(self):
-        if getattr(_local, "buffer", None) is None:
+        if getattr(_local, "buffer", None) is None and self.target is not None:
             self.target.flush()
 
     def __getattr__(self, name):  # encoding, isatty, fileno...: the real stream's
@@ -72,7 +73,9 @@ def collected():
             if _collecting == 0 and sys.stderr is router:
                 sys.stderr = router.target
         if ok and buf.tell():
-            (outer if outer is not None else sys.stderr).write(buf.getvalue())
+            out = outer if outer is not None else sys.stderr
+            if out is not None:
+                out.write(buf.getvalue())
 
 
 #: the first line of CasADi's dump of a failed inner Function's inputs, and its other lines
