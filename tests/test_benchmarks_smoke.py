@@ -272,3 +272,29 @@ def test_first_run_children_report_their_stages_and_agree_on_the_final_state():
     hw_T = reports["hand-written CasADi"][0]["final_T_jacket"]
     assert bt_T - ladder.T0 > 3.0  # the jacket warms: agreement is not trivial
     assert abs(bt_T - hw_T) < 1e-4  # rtol 1e-6 on both
+
+
+def test_floor_build_tool_leaves_the_merge_in_place_and_unmerged_floor_agrees(capsys,
+                                                                            monkeypatch):
+    import casadi as ca
+
+    import floor_build
+    n = ladder.branches_for(47)
+    merged, _, t_cse, _ = floor_build.build(n, True)
+    plain, _, t_none, _ = floor_build.build(n, False)
+    assert handwritten_two_way.ca.cse is ca.cse  # restored
+    assert t_cse > 0 and t_none < t_cse
+    # the same DAE either way: equal residuals at a random point, fewer operations merged
+    rng = np.random.default_rng(3)
+    d1, d2 = merged.dae, plain.dae
+    f1 = ca.Function("f1", [d1["x"], d1["z"], d1["p"]], [ca.vertcat(d1["ode"], d1["alg"])])
+    f2 = ca.Function("f2", [d2["x"], d2["z"], d2["p"]], [ca.vertcat(d2["ode"], d2["alg"])])
+    x = 300 + rng.random(merged.nx)
+    z = np.concatenate([0.5 + rng.random(n + 1), 300 + rng.random(merged.nz - n - 1)])
+    p = [4e4, 3000.0, 1.0]
+    assert np.allclose(np.array(f1(x, z, p)), np.array(f2(x, z, p)), rtol=1e-12, atol=1e-9)
+    assert f1.n_instructions() < f2.n_instructions()
+    monkeypatch.setattr(sys, "argv", ["floor_build.py", "47", "--repeats", "1"])
+    floor_build.main()
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 4 and out[2].split()[:2] == ["47", "yes"] and out[3].split()[1] == "no"
