@@ -55,3 +55,14 @@ class Tank(Component):
     def equations(self):
         return [1000.0 * self.A * der(self.h) == self.port.m_flow,
                 self.port.p == 1e5 + 1000.0 * 9.81 * self.h]
+
+
+class FiniteEscape(Component):
+    """der(x) = x^2 from x(0) = 1: x = 1 / (1 - t) leaves every bound at t = 1 s."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.x = self.variable("x", start=1.0)
+
+    def equations(self):
+        return [der(self.x) == self.x ** 2]

@@ -7,6 +7,7 @@ import benchtwin as bt
 from benchtwin import Component, der
 from benchtwin.errors import InputError
 from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, PrescribedHeatFlow, ThermalConductor
+from models import FiniteEscape
 
 
 class BouncingBall(Component):
@@ -221,17 +222,6 @@ def test_constant_inputs_of_any_numeric_type_are_the_same_run():
     for res in runs:
         assert np.max(np.abs(res["mass.T"] - exact)) < 1e-6
         assert np.all(res["heat.Q_flow"] == 500.0)
-
-
-class FiniteEscape(Component):
-    """der(x) = x^2 from x(0) = 1: x = 1 / (1 - t) leaves every bound at t = 1 s."""
-
-    def __init__(self, name):
-        super().__init__(name)
-        self.x = self.variable("x", start=1.0)
-
-    def equations(self):
-        return [der(self.x) == self.x ** 2]
 
 
 def test_integrator_failure_is_a_simulation_error_with_the_span():

@@ -8,21 +8,11 @@ import casadi as ca
 import pytest
 
 import benchtwin as bt
-from benchtwin import Component, der
+from benchtwin import Component
 from benchtwin.errors import SimulationError
 from benchtwin.solver.messages import collected, failure_summary, name_rows, solver_lines, \
     solver_reason
-
-
-class FiniteEscape(Component):
-    """der(x) = x^2 from x(0) = 1: x = 1 / (1 - t) leaves every bound at t = 1 s."""
-
-    def __init__(self, name):
-        super().__init__(name)
-        self.x = self.variable("x", start=1.0)
-
-    def equations(self):
-        return [der(self.x) == self.x ** 2]
+from models import FiniteEscape
 
 
 def test_a_failed_integration_says_when_and_which_derivative_and_prints_nothing(capsys):
