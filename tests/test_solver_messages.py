@@ -9,7 +9,7 @@ import pytest
 
 import benchtwin as bt
 from benchtwin import Component
-from benchtwin.errors import SimulationError
+from benchtwin.errors import InputError, SimulationError
 from benchtwin.solver.messages import collected, failure_summary, name_rows, solver_lines, \
     solver_reason
 from models import FiniteEscape
@@ -100,3 +100,15 @@ def test_without_a_stderr_at_all_output_is_dropped_as_before(monkeypatch):
     with collected() as buf:
         print("x", file=sys.stderr)
     assert buf.getvalue() == "x\n" and sys.stderr is None
+
+
+@pytest.mark.parametrize("option", [{"rtol": -1.0}, {"atol": 0.0}, {"dt": -5.0},
+                                    {"max_step": float("nan")}, {"rtol": "tight"}])
+def test_a_tolerance_or_step_that_is_not_positive_is_named_before_casadi_sees_it(option, capsys):
+    s = Component("escape_sys")
+    s.body = FiniteEscape("body")
+    name = next(iter(option))
+    with pytest.raises(InputError, match=f"{name} must be a positive number"):
+        bt.simulate(s, 0.5, **option)
+    # IDAS and CVODES printed 'rtol < 0 illegal.' and CasADi raised from deep inside
+    assert capsys.readouterr().err == ""

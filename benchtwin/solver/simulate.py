@@ -30,6 +30,22 @@ from .sx import constant_entries
 BOUND_SLACK = 1e-4
 
 
+def _check_positive(**values):
+    """Raise :class:`InputError` naming the first of ``values`` (None: not given) that is
+    not a positive finite number; IDAS and CVODES refuse them deep inside CasADi."""
+    for name, value in values.items():
+        if value is None:
+            continue
+        try:
+            ok = float(value) > 0 and np.isfinite(float(value))
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            usual = " (1e-6 to 1e-10 are usual)" if name in ("rtol", "atol") else ", in s"
+            raise InputError(f"{name} must be a positive number, got {value!r}",
+                             hint=f"give {name} > 0{usual}")
+
+
 class _Described:
     """Equations as text, printed only when indexed (an error names one of thousands)."""
 
@@ -105,6 +121,7 @@ class Simulator:
         unknowns (``structure(..., keep_potentials=True)``) and the run repeated with a
         :class:`RebuildWarning`; runs at that tolerance or tighter then use it directly.
         """
+        _check_positive(rtol=rtol, atol=atol, dt=dt, max_step=max_step)
         args = (t_end, t0, dt, t, inputs, params, x0, rtol, atol, solver, max_step, method)
         robust = self.__dict__.get("_robust")
         if robust is not None and rtol <= robust[0]:
