@@ -166,3 +166,15 @@ def test_pump_stop_and_restart_in_the_loop():
     assert abs(imbalance) < 1e-6 * res["heat_in.E"][-1]
     # after the restart the hot slug reaches the radiator: its outlet warms
     assert res["radiator.T"][420] > res["radiator.T"][299]
+
+
+@needs_csv
+def test_a_misspelt_or_component_path_in_the_result_gets_suggestions(result):
+    with pytest.raises(KeyError, match=r"did you mean jacket\.T\b"):
+        result["jacket.TT"]
+    with pytest.raises(KeyError, match=r"radiator is a component: its variables include "
+                                       r"radiator\.\w+"):
+        result["radiator"]
+    with pytest.raises(KeyError) as info:
+        result["nothing_like_it"]
+    assert "did you mean" not in str(info.value)

@@ -37,8 +37,8 @@ class Result:
         try:
             k = self._index()[path]
         except KeyError:
-            close = [p for p in self.paths if path.split(".")[-1] in p][:6]
-            raise KeyError(f"no variable {path!r} in the result; similar: {close}") from None
+            raise KeyError(f"no variable {path!r} in the result"
+                           + _suggestions(path, self.paths)) from None
         if callable(self._values):
             self._values = np.asarray(self._values())
         return self._values[k]
@@ -68,3 +68,15 @@ class Result:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
         return ax
+
+
+def _suggestions(path, paths):
+    """'; did you mean ...?' for a path not in ``paths``: a component's own variables
+    when ``path`` names a component, else the closest spellings (or '')."""
+    inside = [p for p in paths if p.startswith(path + ".")]
+    if inside:
+        more = f" and {len(inside) - 6} more" if len(inside) > 6 else ""
+        return f"; {path} is a component: its variables include {', '.join(inside[:6])}{more}"
+    import difflib
+    close = difflib.get_close_matches(path, paths, n=5, cutoff=0.6)
+    return f"; did you mean {', '.join(close)}?" if close else ""
