@@ -4,7 +4,7 @@ CasADi writes its warnings, the SUNDIALS solvers' messages and, when a Function
 called inside another one fails, every input of the inner one (for a sensitivity
 integrator, hundreds of lines of matrices) to Python's ``sys.stderr``. A failed
 integration of a one-line ODE printed 395 lines after benchtwin's own error, and a
-discovery run whose candidates fall back to finite differences printed 560. Every
+discovery run whose candidates fall back to finite differences printed 565. Every
 failure becomes a benchtwin error of its own, so during its calls that output is
 collected in a buffer (:func:`collected`). After a call that succeeds, the buffer is
 written out as it came. After a failure, the caller reads the solver's last message

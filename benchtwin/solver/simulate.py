@@ -71,6 +71,8 @@ class Simulator:
         self.c = compiled
         self.s = compiled.info
         self._method = None  # the integration method of the run under way
+        #: each event's crossing direction (+1 up, -1 down, 0 either), for :func:`_crossing`
+        self._directions = np.array([ev.direction for ev in self.s.events], dtype=int)
 
     def parameter_vector(self, params=None):
         """Default parameter values with ``params`` ({path: value}) applied, range-checked."""
@@ -458,7 +460,7 @@ class Simulator:
         span = pts[-1] - pts[0]
         X, Z = np.column_stack([x0, xs]), np.column_stack([z0, zs])
         U = ua[:, None] + (pts - pts[0]) / span * (ub - ua)[:, None]
-        directions = [ev.direction for ev in self.s.events]
+        directions = self._directions
         # the conditions at the output points by mapped calls of SCAN_POINTS + 1 points
         # (a call per point cost 0.1 ms through the bindings, most of a crank-angle run
         # with 7,000 output points), up to the first chunk that holds a crossing only:
@@ -498,7 +500,6 @@ class Simulator:
             return xs[:, -1], zs[:, -1]
 
         uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
-        directions = [ev.direction for ev in self.s.events]
         i = crossed[0]
         lo, hi, glo, ghi = ta, tb, ga[i], gb[i]
         side = 0
@@ -508,7 +509,7 @@ class Simulator:
             tm = min(max(tm, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
             xm, zm = state_at(tm)
             gm = self._g(xm, zm, p, uu(tm), tm)
-            crosses = _crossing(ga, gm, directions)
+            crosses = _crossing(ga, gm, self._directions)
             earlier = [k for k in crossed if crosses[k]]
             if earlier:
                 if earlier[0] != i:  # another event crosses first: bracket that one
