@@ -72,7 +72,7 @@ def ladder_systems(path, values, components, one_way=False, tunable=None):
     for v in values:
         with holding(path, v):
             sims.append(Simulator(CompiledSystem(structure(flatten(ladder.cooling_ladder(
-                n, allow_flow_reversal=not one_way))), tunable=tunable)))
+                n, allow_flow_reversal=not one_way), definitions=True)), tunable=tunable)))
     return sims
 
 

@@ -57,7 +57,7 @@ sys.path.insert(0, HERE)
 import ladder  # the library's parts the ladder is built of: imports, as the user's would be
 t1 = time.perf_counter()
 system = ladder.cooling_ladder(10)
-csys = CompiledSystem(structure(flatten(system)))
+csys = CompiledSystem(structure(flatten(system, definitions=True)))
 grid = np.linspace(0.0, 600.0, 61)
 csys.integrator(grid / 600.0, 1e-6, 1e-6)
 t2 = time.perf_counter()

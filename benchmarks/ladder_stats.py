@@ -58,7 +58,8 @@ def main(components=999, one_way=False):
         hw_f = ca.Function("hw", [ca.SX.sym("t"), hw.dae["x"], hw.dae["z"], hw.dae["p"]],
                            [hw.dae["ode"], hw.dae["alg"]])
         rows.append((name, hw_f, hw.nx, hw.nz, integrator.stats(), timed))
-    c = CompiledSystem(structure(flatten(ladder.cooling_ladder(n, allow_flow_reversal=not one_way))))
+    c = CompiledSystem(structure(flatten(ladder.cooling_ladder(n, allow_flow_reversal=not one_way),
+                                          definitions=True)))
     sim = Simulator(c)
     timed = _timings(lambda: sim.simulate(600.0, t=grid, inputs=ladder.LADDER_INPUTS,
                                           rtol=1e-6, atol=1e-6),

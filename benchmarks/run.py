@@ -77,7 +77,7 @@ def build_stages(make):
     """Time each stage from Python objects to a ready integrator; returns (times, csys)."""
     t = {}
     t["construct"], system = clock(make)
-    t["flatten"], flat = clock(lambda: flatten(system))
+    t["flatten"], flat = clock(lambda: flatten(system, definitions=True))
     t["structure"], sdae = clock(lambda: structure(flat))
     t["functions"], csys = clock(lambda: CompiledSystem(sdae))
     return t, csys

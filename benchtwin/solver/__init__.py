@@ -3,12 +3,13 @@
 The pipeline, one pass a step, each taking one object and returning a new one::
 
     flat = flatten(system)          # FlatModel: variables, residuals with origin
+                                    # (build() passes definitions=True)
     sdae = structure(flat)          # StructuredDAE: aliases gone, index 1, BLT
     csys = CompiledSystem(sdae)     # CasADi Functions and integrators
     res = Simulator(csys).simulate(t_end, inputs=..., params=...)
 """
 
-from ..errors import InputError
+from ..errors import InputError, StructuralError
 from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
 from .results import Result
@@ -23,6 +24,10 @@ __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "Fla
 def build(system, compile_c=False, merge_common=None, keep_potentials=False, tunable=None):
     """Flatten, analyse and compile ``system``; cached on the system object, per set of
     options.
+
+    Flattening substitutes each component class's explicit definitions of its
+    internal variables (``flatten(system, definitions=True)``): fewer unknowns for
+    the structural passes, the same results, every variable still reported.
 
     ``compile_c=True`` also generates and compiles C code for the DAE through
     CasADi (:meth:`CompiledSystem.compile_c`; needs a C compiler): seconds
@@ -49,13 +54,26 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
         if sdae is None:
             for child in system.children.values():
                 child.check_balance()
-            sdae = structure(flatten(system), merge_common=merge_common,
-                             keep_potentials=keep_potentials)
+            sdae = _structured(system, merge_common, keep_potentials)
         cached = CompiledSystem(sdae, tunable=tunable)
         builds[key] = cached
     if compile_c and getattr(cached, "compiled_library", None) is None:
         cached.compile_c()
     return cached
+
+
+def _structured(system, merge_common, keep_potentials):
+    """``structure(flatten(system))`` with each class's explicit definitions substituted
+    (``flatten(..., definitions=True)``). A system the passes reject is flattened
+    again as written and analysed once more, so that the diagnosis names its
+    equations as the components state them."""
+    flat = flatten(system, definitions=True)
+    if flat.definitions:
+        try:
+            return structure(flat, merge_common=merge_common, keep_potentials=keep_potentials)
+        except StructuralError:
+            flat = flatten(system)
+    return structure(flat, merge_common=merge_common, keep_potentials=keep_potentials)
 
 
 def simulate(system, t_end, compile_c=False, tunable=None, **kw):

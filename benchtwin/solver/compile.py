@@ -161,8 +161,8 @@ def system_info(s):
         s.z_nominal, list(s.p_paths), s.p_values, s.n_parameters, ranges, list(s.u_paths),
         s.u_start, dict(s.units), [EventInfo(e.origin, e.label, e.direction) for e in s.events],
         [EquationInfo(e) for e in s.alg_origins], dict(s.stats),
-        [(v.path, v.min, v.max, v.nominal, getattr(v.owner, "path", "")) for v in s.flat.variables
-         if v.min > -math.inf or v.max < math.inf])
+        [(v.path, v.min, v.max, v.nominal, getattr(v.owner, "path", ""))
+         for v in s.flat.declared_variables() if v.min > -math.inf or v.max < math.inf])
 
 
 def _owner_label(decl):

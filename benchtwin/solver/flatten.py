@@ -20,6 +20,7 @@ from ..components.variables import Variable
 from ..errors import ConnectionError_
 from ..components.gcpause import gc_paused
 from .templates import Pending, equations_of, instream_streams, materialize, replay_bound
+from . import templates
 
 
 @dataclass
@@ -82,6 +83,14 @@ class FlatModel:
     sets: list               # ConnectionSet
     components: list         # every component, root first
     root: object = None
+    #: (Variable, expression) of the variables an explicit equation of their own
+    #: component defines, substituted away (``flatten(..., definitions=True)``); not
+    #: among ``variables``, and their equations not among ``equations``
+    definitions: list = field(default_factory=list)
+
+    def declared_variables(self):
+        """Every variable of the model: the unknowns and the defined ones."""
+        return self.variables + [v for v, _ in self.definitions]
 
     def variable(self, path):
         for v in self.variables:
@@ -112,14 +121,24 @@ def component_equations(comp):
     return cached
 
 
-def _bound_templates(comps):
+def _bound_templates(comps, definitions=False):
     """id(component) -> template, for the components still to be replayed whose template takes
-    ``instream()`` values (see :func:`templates.replay_bound`)."""
+    ``instream()`` values (see :func:`templates.replay_bound`), and with ``definitions``
+    those whose class has explicit definitions to substitute."""
     out = {}
     for comp in comps:
         cached = comp.__dict__.get("_equation_cache")
-        if isinstance(cached, Pending) and (cached.template.instream_keys or comp._instreams):
+        if isinstance(cached, Pending) and (
+                cached.template.instream_keys or comp._instreams
+                or (definitions and cached.template.reduced is not None)):
             out[id(comp)] = cached.template
+        elif definitions:
+            # the instance its class was traced on: replayed too, so that a build does
+            # not depend on which instance came first
+            template = comp.__dict__.get("_template")
+            if template is not None and template.reduced is not None \
+                    and cached is not None and not comp.children:
+                out[id(comp)] = template
     return out
 
 
@@ -133,7 +152,7 @@ def equation_count(comp):
 
 
 @gc_paused
-def flatten(root, interface=None):
+def flatten(root, interface=None, definitions=False):
     """Flatten ``root`` and everything below it.
 
     Parameters
@@ -142,14 +161,22 @@ def flatten(root, interface=None):
     interface : set of ports, optional
         Ports left open (those of a subsystem being balance-checked): their
         sets emit no flow sum and no input binding. None for a whole system.
+    definitions : bool
+        Substitute the explicit definitions of internal variables that each
+        replayed component class has (``V_flow = m_flow / rho``, ``dp = p_a -
+        p_b``; see :func:`templates._reduce`): those variables and equations
+        leave the DAE and come back as :attr:`FlatModel.definitions`. What
+        :func:`benchtwin.solver.build` does; False (the default) keeps the
+        equations as written, for checks, exports and diagnoses.
 
     Returns
     -------
     FlatModel
     """
     interface = interface or set()
+    definitions = bool(definitions) and templates.SUBSTITUTE_DEFINITIONS
     comps = list(root.walk())
-    bound = _bound_templates(comps)
+    bound = _bound_templates(comps, definitions)
     # equations replayed from traced templates, one call per class; those taking instream()
     # values are replayed below, once the values are known
     materialize([c for c in comps if id(c) not in bound])
@@ -164,14 +191,18 @@ def flatten(root, interface=None):
         _assign_paths(comp)
         parameters.extend(comp.parameters.values())
         discretes.extend(comp.discretes.values())
-        variables.extend(comp.variables.values())
+        template = bound.get(id(comp))
+        if definitions and template is not None and template.reduced is not None:
+            defined = template.reduced.defined
+            variables.extend(v for n, v in comp.variables.items() if n not in defined)
+        else:
+            variables.extend(comp.variables.values())
         for port in comp.ports.values():
             variables.extend(port.variables)
             all_ports.append(port)
         origin = comp.label
         block = []
         blocks.append(block)
-        template = bound.get(id(comp))
         if template is None:
             for e in component_equations(comp):
                 block.append(FlatEquation(e.residual, origin, e.label or "", "component",
@@ -215,10 +246,15 @@ def flatten(root, interface=None):
         values.append(value)
     for index, value in _exact_mixes(exact):
         values[index] = value
+    defined = []  # (variable, expression, origin)
     for template, members in bound_members.values():
+        reduce = definitions and template.reduced is not None
         replayed = replay_bound([m[0] for m in members], template,
-                                [[values[i] for i in m[3]] for m in members])
+                                [[values[i] for i in m[3]] for m in members], reduce)
         for (_, origin, block, _), eqs in zip(members, replayed):
+            if reduce:
+                eqs, defs = eqs
+                defined.extend((v, expr, origin) for v, expr in defs)
             block.extend(FlatEquation(e.residual, origin, e.label or "", "component", e.alias)
                          for e in eqs)
     equations = [e for block in blocks for e in block] + connection_equations
@@ -238,8 +274,42 @@ def flatten(root, interface=None):
             ev.update = {k: ca.substitute(v, old, new) for k, v in ev.update.items()}
             ev.reinit = {k: ca.substitute(v, old, new) for k, v in ev.reinit.items()}
 
+    kept_definitions = []
+    if defined:
+        kept_definitions = _definitions_used_elsewhere(defined, substituted, events,
+                                                       variables, equations)
     return FlatModel(root.name, variables, parameters, discretes, inputs, equations,
-                     events, sets, comps, root)
+                     events, sets, comps, root, kept_definitions)
+
+
+def _definitions_used_elsewhere(defined, direct, events, variables, equations):
+    """The definitions to keep substituted, as ``[(variable, expression)]``.
+
+    A defined variable that something else refers to (an equation written outside
+    its component, such as a parent's ``V_flow`` set point, an event, a derivative
+    taken after its class was traced) goes back among the unknowns with its
+    defining equation, ``v = expression``: the other references stay valid. So
+    does one given a start value, which guides Newton where it stays unknown. Only
+    the equations built directly can refer to it (replayed ones use their own
+    symbols, connections port variables), so one symbol scan over those suffices.
+    """
+    exprs = [e.residual for e in direct]
+    for ev in events:
+        exprs.append(ev.condition)
+        exprs.extend(ev.update.values())
+        exprs.extend(ev.reinit.values())
+    used = {s.element_hash() for s in ca.symvar(ca.vertcat(*exprs))} if exprs else set()
+    used.update(ca.SX(k).element_hash() for ev in events for k in ev.reinit)
+    kept = []
+    for v, expr, origin in defined:
+        # a start value is a guess for Newton where the variable is kept unknown: kept
+        if v.h in used or v.der_sym is not None or v.start != 0.0:
+            variables.append(v)
+            equations.append(FlatEquation(v.sym - expr, origin, f"definition of {v.name}",
+                                          "component"))
+        else:
+            kept.append((v, expr))
+    return kept
 
 
 def _connection_sets(comps, all_ports, interface):

@@ -155,7 +155,8 @@ def structure(flat, merge_common=None, keep_potentials=False):
     if merge_common is None:
         merge_common = USE_CSE
     check_references(flat)
-    stats = {"equations": len(flat.equations), "variables": len(flat.variables)}
+    stats = {"equations": len(flat.equations), "variables": len(flat.variables),
+             "definitions": len(getattr(flat, "definitions", None) or [])}
     lap = _Laps()
     decls = {v.h: v for v in flat.variables}
     param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
@@ -410,6 +411,13 @@ def structure(flat, merge_common=None, keep_potentials=False):
     out_vec = symbols.pick(hashes)
     if out_vec is None:
         out_vec = _vec(exprs)
+    definitions = getattr(flat, "definitions", None) or []
+    if definitions:
+        # variables their component's explicit equation defined: their expressions
+        for v, _ in definitions:
+            paths.append(v.path)
+            units[v.path] = v.unit
+        out_vec = ca.vertcat(out_vec, _vec([e for _, e in definitions]))
     if old_syms:
         out_vec = ca.substitute([out_vec], old_syms, new_exprs)[0]
     outputs = dict(zip(paths, ca.vertsplit(out_vec)))

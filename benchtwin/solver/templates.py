@@ -34,6 +34,11 @@ from .alias import alias_form
 
 ENABLED = os.environ.get("BENCHTWIN_NO_TEMPLATES", "") in ("", "0")
 
+#: what ``flatten(..., definitions=True)`` (a build's) does with each class's explicit
+#: definitions of internal variables (:func:`_reduce`): substitute them. False keeps
+#: every equation as written (for comparison, `benchmarks/ab.py`)
+SUBSTITUTE_DEFINITIONS = True
+
 #: signature -> _Template, or None when the class cannot be traced
 _templates = {}
 #: signature -> the objects it names by identity (kept alive, so no id is reused)
@@ -44,18 +49,37 @@ MAX_TEMPLATES = 4096
 #: attributes of Component that are bookkeeping, not structure
 _BOOKKEEPING = frozenset((
     "_ready", "name", "parent", "parameters", "variables", "discretes", "ports", "exposed",
-    "children", "connections", "_events", "_instreams", "_balance_checked", "_equation_cache"))
+    "children", "connections", "_events", "_instreams", "_balance_checked", "_equation_cache",
+    "_template"))
 
 
 class _Template:
-    __slots__ = ("function", "labels", "instream_keys", "derivative_keys", "aliases")
+    __slots__ = ("function", "labels", "instream_keys", "derivative_keys", "aliases",
+                 "reduced")
 
-    def __init__(self, function, labels, instream_keys, derivative_keys, aliases):
+    def __init__(self, function, labels, instream_keys, derivative_keys, aliases,
+                 reduced=None):
         self.function = function
         self.labels = labels
         self.aliases = aliases  # per equation: (input i, input j, rel), False or None
         self.instream_keys = instream_keys      # (port name, variable index) per instream
         self.derivative_keys = derivative_keys  # (variable key, order) per derivative used
+        #: the class's explicit definitions substituted (:class:`_Reduced`), or None
+        self.reduced = reduced
+
+
+class _Reduced:
+    """A template with its explicit definitions of internal variables substituted.
+
+    ``function`` gives the remaining residuals, then the definitions' expressions;
+    ``defined`` names the variables defined (own variable names, in that order).
+    """
+
+    __slots__ = ("function", "labels", "aliases", "defined")
+
+    def __init__(self, function, labels, aliases, defined):
+        self.function, self.labels, self.aliases, self.defined = \
+            function, labels, aliases, defined
 
 
 class Pending:
@@ -93,6 +117,10 @@ def equations_of(comp, defer=False):
             return Pending(template)
         return _replay_batch([comp], template)[0]
     equations, template = _trace(comp)
+    if template is not None:
+        # the traced instance keeps its equations as written; a build replays it with its
+        # class's definitions substituted, as every other instance (see flatten)
+        comp.__dict__["_template"] = template
     if len(_templates) >= MAX_TEMPLATES:  # a long session of ever new objects: start over
         _templates.clear()
         _pinned.clear()
@@ -301,8 +329,84 @@ def _trace(comp):
     for e, form in zip(equations, aliases):
         e.alias = None if form is None else (False if form is False else
                                             (syms[form[0]], syms[form[1]], form[2]))
+    reduced = _reduce(comp, equations, inputs, syms, keys)
     return equations, _Template(function, labels, instream_keys,
-                                [(k, order) for k, order, _ in derivatives], aliases)
+                                [(k, order) for k, order, _ in derivatives], aliases, reduced)
+
+
+def _reduce(comp, equations, inputs, syms, keys):
+    """The class's explicit definitions of internal variables, substituted once for all
+    its instances: a :class:`_Reduced`, or None when there is none.
+
+    An equation written ``v == expression``, with ``v`` one of the component's own
+    internal variables and the expression free of ``v`` (``V_flow == m_flow /
+    rho``, ``head == H0 r^2 - kH Q|Q|``), defines ``v``: it is replaced by its
+    expression in every other equation of the class and leaves the unknowns, an
+    equivalence transformation. The passes after flattening then handle fewer
+    equations and unknowns (the 999-component cooling ladder: 8,234 instead of
+    10,226; its structural passes take 11 % less time, the build 4-7 %), and
+    what several equations computed from ``v`` is shared by construction. Left
+    to the structural passes: port variables
+    (connections join them), variables whose derivative is taken, aliases
+    (``m_flow == port_a.m_flow``: alias elimination keeps the better-named member
+    and its start value) and expressions of port potentials (``dp == p_a - p_b``:
+    the network's pressures are eliminated into loop equations there, and which
+    of the two equations of ``dp`` holds exactly stays as it was).
+    """
+    candidates = {syms[k].element_hash(): k for k, key in enumerate(keys)
+                  if key[0] == "v" and comp.variables[key[1]].der_sym is None}
+    if not candidates:
+        return None
+    potentials = [syms[k] for k, key in enumerate(keys)
+                  if key[0] == "port" and _declares_potential(_declaration(comp, key))]
+    potentials = ca.vertcat(*potentials) if potentials else None
+    res = [e.residual for e in equations]
+    rhs = [e.rhs for e in equations]
+    defined, exprs, kept = [], [], []
+    for i, e in enumerate(equations):
+        lhs = e.lhs
+        k = candidates.get(lhs.element_hash()) if lhs.is_scalar() and lhs.is_symbolic() \
+            else None
+        # the right-hand side as it stands now (earlier definitions substituted)
+        expr = rhs[i] if k is not None else None
+        if expr is not None and (ca.depends_on(expr, syms[k]) or alias_form(res[i]) is not None
+                                 or (potentials is not None
+                                     and ca.depends_on(expr, potentials))):
+            expr = None
+        if expr is None:
+            kept.append(i)
+            continue
+        del candidates[lhs.element_hash()]
+        # the later equations and the earlier definitions in terms of what remains
+        res[i + 1:] = [ca.substitute(x, syms[k], expr) for x in res[i + 1:]]
+        rhs[i + 1:] = [ca.substitute(x, syms[k], expr) for x in rhs[i + 1:]]
+        exprs = [ca.substitute(x, syms[k], expr) for x in exprs]
+        defined.append(k)
+        exprs.append(expr)
+    if not defined:
+        return None
+    own = ca.vertcat(*[syms[k] for k in defined])
+    # a kept equation before a definition still holds that definition's variable
+    remaining = ca.substitute(ca.vertcat(*[res[i] for i in kept]), own, ca.vertcat(*exprs))
+    out = ca.vertcat(remaining, *exprs)
+    if ca.depends_on(out, own):
+        return None  # two definitions in terms of each other: left to the passes
+    aliases = _alias_forms([_Residual(r) for r in ca.vertsplit(remaining)], syms,
+                           n_unknowns=len(keys))
+    return _Reduced(ca.Function("reduced", [inputs], [ca.cse(out)]),
+                    [equations[i].label for i in kept], aliases,
+                    [keys[k][1] for k in defined])
+
+
+def _declares_potential(decl):
+    return not decl.is_flow and not decl.is_stream
+
+
+class _Residual:
+    __slots__ = ("residual",)
+
+    def __init__(self, residual):
+        self.residual = residual
 
 
 def _alias_forms(equations, syms, n_unknowns):
@@ -359,7 +463,7 @@ def instream_streams(comp, template):
     return streams
 
 
-def replay_bound(comps, template, instream_values):
+def replay_bound(comps, template, instream_values, reduced=False):
     """Equations of ``comps`` (instances of ``template``) with every ``instream()`` input
     bound to its value (one list per component, ordered as :func:`instream_streams`).
 
@@ -369,8 +473,13 @@ def replay_bound(comps, template, instream_values):
     template on the same operands). The equations are not cached, since the
     values belong to one flattening (a subsystem checked alone mixes its
     interface ports differently).
+
+    ``reduced=True`` (for a template whose class has explicit definitions, see
+    :func:`_reduce`) returns ``(equations, definitions)`` per component instead:
+    the remaining equations, and ``[(variable, expression)]`` of the variables
+    defined.
     """
-    return _replay_batch(comps, template, instream_values)
+    return _replay_batch(comps, template, instream_values, reduced)
 
 
 def _replay_symbols(comp, template, instream_values=None):
@@ -389,29 +498,40 @@ def _replay_symbols(comp, template, instream_values=None):
     return syms
 
 
-def _replay_batch(comps, template, instream_values=None):
-    """Equations of every component in ``comps`` from one mapped template call."""
+def _replay_batch(comps, template, instream_values=None, reduced=False):
+    """Equations of every component in ``comps`` from one mapped template call
+    (with ``reduced``, ``(equations, definitions)`` of each: see :func:`replay_bound`)."""
     columns = [_replay_symbols(comp, template, None if instream_values is None
                                else instream_values[c]) for c, comp in enumerate(comps)]
-    n_in, n_out = len(columns[0]), len(template.labels)
+    red = template.reduced if reduced else None
+    function, labels, aliases = (template.function, template.labels, template.aliases) \
+        if red is None else (red.function, red.labels, red.aliases)
+    n_eq = len(labels)
+    n_out = n_eq + (len(red.defined) if red is not None else 0)
+    n_in = len(columns[0])
     flat = ca.vertcat(*[s for column in columns for s in column])
     if len(columns) == 1:
-        values = ca.vertsplit(template.function(flat))
+        values = ca.vertsplit(function(flat))
     else:
-        out = template.function.map(len(columns))(ca.reshape(flat, n_in, len(columns)))
+        out = function.map(len(columns))(ca.reshape(flat, n_in, len(columns)))
         values = ca.vertsplit(ca.vec(out))  # column-major: instance after instance
     result = []
     for c, syms in enumerate(columns):
         equations = []
-        for r, label, form in zip(values[c * n_out:(c + 1) * n_out], template.labels,
-                                  template.aliases):
+        mine = values[c * n_out:(c + 1) * n_out]
+        for r, label, form in zip(mine, labels, aliases):
             e = Equation.__new__(Equation)
             e.residual = e.lhs = r
             e.rhs = _ZERO
             e.label = label
             e.alias = form if not form else (syms[form[0]], syms[form[1]], form[2])
             equations.append(e)
-        result.append(equations)
+        if red is None:
+            result.append(equations)
+        else:
+            variables = comps[c].variables
+            result.append((equations, [(variables[name], expr) for name, expr
+                                       in zip(red.defined, mine[n_eq:])]))
     return result
 
 
