@@ -205,6 +205,7 @@ def check_report(sdae):
     lines = [f"system {sdae.name}: structure",
              f"  equations (flat):          {st.get('equations', len(sdae.flat.equations))}",
              f"  variables (flat):          {st.get('variables', len(sdae.flat.variables))}",
+             f"  definitions substituted:   {st.get('definitions', 0)}",
              f"  aliases eliminated:        {st.get('aliases', 0)}",
              f"  solved symbolically:       {st.get('solved_symbolically', 0)}",
              f"  states:                    {len(sdae.x)}",

@@ -76,6 +76,8 @@ def test_check_reports_the_structure(tmp_path):
     # an ODE: every equation left after alias elimination is solved symbolically
     assert n["aliases eliminated"] + n["solved symbolically"] == n["equations (flat)"]
     assert n["aliases eliminated"] == 7
+    # the conductor's Q_flow = G (T_a - T_b) reads port temperatures: left to the passes
+    assert n["definitions substituted"] == 0
     assert n["parameters"] == 3 and n["inputs"] == 0
     assert "mass.T [K], start 400" in out.stdout
     assert "mass.C = 10 J/K" in out.stdout and "wall.G = 2 W/K" in out.stdout
