@@ -121,6 +121,9 @@ def test_flatten_keeps_the_equations_as_written_by_default():
     assert any(origin.endswith("sup1") and "sup1.V_flow" in text for origin, text in labels)
     reduced = flatten(s, definitions=True)
     assert len(reduced.equations) == len(flat.equations) - len(reduced.definitions)
+    # a defined variable is still a variable of the model, found by its path
+    assert reduced.variable("sup1.V_flow") is s.sup1.variables["V_flow"]
+    assert "sup1.V_flow" not in {v.path for v in reduced.variables}
     # the definitions are in terms of what stays unknown: no defined symbol is left
     defined = ca.vertcat(*[v.sym for v, _ in reduced.definitions])
     rest = ca.vertcat(*[e.residual for e in reduced.equations],

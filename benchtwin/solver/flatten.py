@@ -93,7 +93,7 @@ class FlatModel:
         return self.variables + [v for v, _ in self.definitions]
 
     def variable(self, path):
-        for v in self.variables:
+        for v in self.declared_variables():
             if v.path == path:
                 return v
         raise KeyError(path)
@@ -163,11 +163,12 @@ def flatten(root, interface=None, definitions=False):
         sets emit no flow sum and no input binding. None for a whole system.
     definitions : bool
         Substitute the explicit definitions of internal variables that each
-        replayed component class has (``V_flow = m_flow / rho``, ``dp = p_a -
-        p_b``; see :func:`templates._reduce`): those variables and equations
-        leave the DAE and come back as :attr:`FlatModel.definitions`. What
-        :func:`benchtwin.solver.build` does; False (the default) keeps the
-        equations as written, for checks, exports and diagnoses.
+        traced component class has (``V_flow = m_flow / rho``, a pressure drop
+        from its friction law; see :func:`templates._reduce`): those variables
+        and equations leave the DAE and come back as
+        :attr:`FlatModel.definitions`. What :func:`benchtwin.solver.build` does;
+        False (the default) keeps the equations as written, for checks, exports
+        and diagnoses.
 
     Returns
     -------
