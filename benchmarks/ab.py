@@ -2,6 +2,7 @@
 
     python benchmarks/ab.py MODULE.CONSTANT A B [--components 999] [--one-way]
                             [--repeats 7] [--rtol 1e-6] [--tunable rad0.UA,pump.H0]
+                            [--processes K]
 
 e.g. ``python benchmarks/ab.py benchtwin.solver.compile.HOIST_PARAMETERS True False``.
 
@@ -12,14 +13,22 @@ difference between the two (K). This is how RESULTS.md measures the percentage a
 change makes. A constant read only while building (structure's, compile's) takes effect
 because each system is built with its value set; one read at run time (for each
 integrator) too, as each system's runs set it again.
+
+Where and in which order the builds land in memory can move a run by more than a change
+does (the twelfth session: one change measured 1.26x, 1.27x and 0.94x in three such
+runs, 0.89x in fresh processes). ``--processes K`` runs each value in ``K`` fresh
+processes instead, in alternating order, each building once and taking the median of
+its ``--repeats`` runs; it prints the median over the processes and each process's.
 """
 
 import argparse
 import ast
 import contextlib
 import importlib
+import json
 import os
 import statistics
+import subprocess
 import sys
 import time
 
@@ -110,6 +119,45 @@ def compare(path, values, components=999, one_way=False, repeats=7, rtol=1e-6, t
              sim.c.nz) for (v, sim, r), t, cnt in zip(runs, times, counters)]
 
 
+def run_alone(path, value, components=999, one_way=False, repeats=7, rtol=1e-6,
+              tunable=None):
+    """One value in this process: ``{"median": s, "counters": (steps, residual calls),
+    "nz": algebraic unknowns, "final": {state path: final value}}``."""
+    (sim,) = ladder_systems(path, [value], components, one_way, tunable)
+    grid = np.linspace(0.0, T_END, N_OUT)
+    times, res = [], None
+    for _ in range(repeats + 1):  # the first run makes the integrator: not timed
+        t0 = time.perf_counter()
+        with holding(path, value):
+            res = sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
+        times.append(time.perf_counter() - t0)
+    st = sim.c.last_integrator_stats
+    return {"median": statistics.median(times[1:]), "counters": (st["nsteps"], st["nfevals"]),
+            "nz": sim.c.nz, "final": {p: float(res.final(p)) for p in sim.c.info.x_paths}}
+
+
+def compare_in_processes(path, texts, processes, options):
+    """Like :func:`compare`, each value in ``processes`` fresh processes (alternating
+    order); ``texts``: the values as given; ``options``: the other arguments as given.
+    Returns ``(rows, per-process medians)``."""
+    results = {t: [] for t in texts}
+    for k in range(processes):
+        for text in (texts if k % 2 == 0 else texts[::-1]):
+            out = subprocess.run([sys.executable, os.path.abspath(__file__), path, text,
+                                  "--alone", *options], capture_output=True, text=True)
+            if out.returncode:
+                raise SystemExit(f"value {text}: the child process failed:\n{out.stderr}")
+            results[text].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    first = results[texts[0]][0]["final"]
+    rows = []
+    for text in texts:
+        runs = results[text]
+        diff = max(abs(runs[0]["final"][p] - first[p]) for p in first)
+        rows.append((parse_value(text), statistics.median(r["median"] for r in runs),
+                     tuple(runs[0]["counters"]), diff, runs[0]["nz"]))
+    return rows, {t: [r["median"] for r in results[t]] for t in texts}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("constant", help="dotted path, e.g. benchtwin.solver.structure.MAX_FILL")
@@ -121,19 +169,37 @@ def main(argv=None):
     ap.add_argument("--tunable", metavar="PATHS",
                     help="build with only these parameters tunable, comma-separated (run.py's "
                          "`sim ev`: rad0.UA,pump.H0); every other one evaluated")
+    ap.add_argument("--processes", type=int, default=0, metavar="K",
+                    help="run each value in K fresh processes, alternating (see above)")
+    ap.add_argument("--alone", action="store_true", help=argparse.SUPPRESS)  # a child's run
     a = ap.parse_args(argv)
     values = [parse_value(v) for v in a.values]
-    rows = compare(a.constant, values, a.components, a.one_way, a.repeats, a.rtol,
-                   parse_tunable(a.tunable))
+    if a.alone:
+        print(json.dumps(run_alone(a.constant, values[0], a.components, a.one_way, a.repeats,
+                                   a.rtol, parse_tunable(a.tunable))))
+        return
+    per_process = None
+    if a.processes:
+        options = ["--components", str(a.components), "--repeats", str(a.repeats),
+                   "--rtol", repr(a.rtol)] + (["--one-way"] if a.one_way else []) \
+            + ([] if a.tunable is None else ["--tunable", a.tunable])
+        rows, per_process = compare_in_processes(a.constant, a.values, a.processes, options)
+        how = f"median over {a.processes} fresh processes each (alternating), of {a.repeats} runs"
+    else:
+        rows = compare(a.constant, values, a.components, a.one_way, a.repeats, a.rtol,
+                       parse_tunable(a.tunable))
+        how = f"median of {a.repeats} alternating runs"
     base = rows[0][1]
     print(f"ladder, {ladder.ladder_components(ladder.branches_for(a.components))} components"
           f"{', one-way' if a.one_way else ''}, rtol {a.rtol:g}"
-          f"{'' if a.tunable is None else ', tunable ' + repr(a.tunable)}, median of {a.repeats} "
-          f"alternating runs")
-    for v, t, (steps, fevals), d, nz in rows:
+          f"{'' if a.tunable is None else ', tunable ' + repr(a.tunable)}, {how}")
+    for text, (v, t, (steps, fevals), d, nz) in zip(a.values, rows):
         print(f"  {a.constant} = {v!r:>8}: {t * 1e3:8.2f} ms  ({t / base:.3f}x)  "
               f"steps {steps}, residual calls {fevals}, {nz} algebraic unknowns, "
               f"final states within {d:.1e} K")
+        if per_process:
+            print("      processes: " + ", ".join(f"{x * 1e3:.1f}" for x in per_process[text])
+                  + " ms")
 
 
 if __name__ == "__main__":

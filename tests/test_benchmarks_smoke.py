@@ -189,6 +189,17 @@ def test_side_by_side_tool_sets_each_value_and_restores_the_constant():
     assert d1 < 1e-3  # K: the same physics, integrated at rtol 1e-6
 
 
+def test_side_by_side_tool_in_fresh_processes_builds_each_value_there():
+    import ab
+    rows, per_process = ab.compare_in_processes(
+        "benchtwin.solver.structure.MAX_FILL", ["4", "1"], 2,
+        ["--components", "47", "--repeats", "1"])
+    assert [len(per_process[v]) for v in ("4", "1")] == [2, 2]
+    (v4, t4, (steps4, _), d4, nz4), (v1, t1, _, d1, nz1) = rows
+    assert (v4, v1) == (4, 1) and t4 > 0 and t1 > 0 and steps4 > 0 and d4 == 0.0
+    assert nz1 > nz4 and d1 < 1e-3  # built with its own value in its own process
+
+
 def test_step_count_tool_restores_the_constant_and_counts_the_floor():
     import importlib
 
