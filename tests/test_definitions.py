@@ -105,6 +105,25 @@ def test_a_defined_variable_used_elsewhere_stays_unknown_with_its_equation():
     assert np.allclose(res["probe.q"], res["sup0.V_flow"], rtol=1e-10, atol=1e-14)
 
 
+class FlowAlarm(Component):
+    """An event on another part's internal variable: no variables, no equations."""
+
+    def __init__(self, name, target, level):
+        super().__init__(name)
+        self.event(target - level, direction=+1, label="flow above level")
+
+
+def test_a_defined_variable_an_event_watches_stays_unknown():
+    s = ladder.cooling_ladder(2)
+    s.alarm = FlowAlarm("alarm", s.sup1.V_flow, 1e-9)
+    flat = bt.build(s).sdae.flat
+    defined = {v.path for v, _ in flat.definitions}
+    assert "sup1.V_flow" not in defined and "sup0.V_flow" in defined
+    assert "sup1.V_flow" in {v.path for v in flat.variables}
+    res = _run(bt.build(s), rtol=1e-8)
+    assert np.all(np.isfinite(res["sup1.V_flow"]))
+
+
 def test_a_variable_given_a_start_value_stays_unknown():
     s = ladder.cooling_ladder(2)
     s.sup1.variables["V_flow"].start = 1e-4
