@@ -10,6 +10,7 @@ import pytest
 import benchtwin as bt
 from benchtwin import Component
 from benchtwin.errors import StructuralError
+from benchtwin.io.graph import equation_graph
 from benchtwin.library.thermofluid import ExpansionTank
 from benchtwin.solver import flatten, structure
 
@@ -164,3 +165,12 @@ def test_a_structural_error_names_the_equations_as_written():
         structure(flatten(_two_tanks_on_one_node()))
     assert str(built.value) == str(written.value)
     assert "tank2" in str(built.value)
+
+
+def test_the_equation_graph_counts_the_definitions_it_does_not_draw():
+    sdae = bt.build(ladder.cooling_ladder(2)).sdae
+    g = equation_graph(sdae)
+    assert g.graph["definitions"] == sdae.stats["definitions"] > 0
+    paths = {d.get("path") for _, d in g.nodes(data=True)}
+    assert "seg0.T" in paths  # variables are drawn by path: a state is
+    assert "sup1.V_flow" not in paths and "sup1.dp" not in paths

@@ -45,7 +45,9 @@ def equation_graph(sdae):
     ----------
     sdae : StructuredDAE
         The structured system; its ``equations`` (after alias elimination,
-        before symbolic solving) and ``blocks`` are drawn.
+        before symbolic solving) and ``blocks`` are drawn. A build's explicit
+        definitions (``V_flow == m_flow / rho``) were substituted before: they are
+        counted in the graph attribute ``definitions``, not drawn.
 
     Returns
     -------
@@ -112,6 +114,7 @@ def equation_graph(sdae):
     g.graph.update(system=sdae.name, graph_kind="equations", blt=blt_source,
                    n_equations=len(eqs), n_unknowns=len(unknowns), n_states=len(sdae.x),
                    n_blocks=len(blocks), aliases=int(sdae.stats.get("aliases", 0)),
+                   definitions=int(sdae.stats.get("definitions", 0)),
                    solved_symbolically=int(sdae.stats.get("solved_symbolically", 0)))
     eq_block = {i: k for k, b in enumerate(blocks) for i in b.equations}
     alg_ids = {id(e) for e in sdae.alg_origins}
