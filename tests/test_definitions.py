@@ -11,6 +11,7 @@ import benchtwin as bt
 from benchtwin import Component
 from benchtwin.errors import StructuralError
 from benchtwin.io.graph import equation_graph
+from benchtwin.io.latex import latex_document, markdown_document
 from benchtwin.library.thermofluid import ExpansionTank
 from benchtwin.solver import flatten, structure
 
@@ -174,3 +175,16 @@ def test_the_equation_graph_counts_the_definitions_it_does_not_draw():
     paths = {d.get("path") for _, d in g.nodes(data=True)}
     assert "seg0.T" in paths  # variables are drawn by path: a state is
     assert "sup1.V_flow" not in paths and "sup1.dp" not in paths
+
+
+def test_documents_of_a_build_print_the_equations_as_written():
+    system = ladder.cooling_ladder(2)
+    sdae = bt.build(system).sdae
+    assert sdae.stats["definitions"] > 0
+    text = markdown_document(sdae)
+    written = markdown_document(flatten(system))
+    # the same sections and equations as the model written out, every variable counted
+    assert text.split("## ")[1:4] == written.split("## ")[1:4]
+    assert f"{len(flatten(system).equations)} flat equations" in text
+    # a hose's volume flow, which the build substituted, is printed with its equation
+    assert r"V_{\mathrm{flow},\,\mathrm{sup1}}" in latex_document(sdae)

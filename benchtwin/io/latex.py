@@ -21,6 +21,7 @@ from sympy.core.relational import Relational
 from sympy.logic.boolalg import BooleanAtom, BooleanFunction
 
 from ..components.variables import DerivativeOf, lookup, time
+from ..solver.flatten import flatten
 
 #: sympy values that are truth values (a sympy Symbol is also a Boolean, so not that)
 _LOGICAL = (Relational, BooleanFunction, BooleanAtom)
@@ -581,9 +582,13 @@ def _symbols_table(flat, sdae):
 
 
 def _split(model):
+    """``(flat model to print, StructuredDAE or None)``. A build flattened with each
+    class's definitions substituted; the document prints the equations as written."""
     flat = getattr(model, "flat", None)
     if flat is None:
         return model, None
+    if getattr(flat, "definitions", None) and flat.root is not None:
+        flat = flatten(flat.root)
     return flat, model
 
 
