@@ -285,7 +285,9 @@ def cmd_graph(args):
                   f"{g.number_of_edges()} edges)")
         return 0
     if out != "-":
-        print(f"wrote {out} ({args.format}, {len(sdae.flat.equations)} equations)")
+        # as the document prints them: written, each definition a build substituted included
+        n = len(sdae.flat.equations) + len(getattr(sdae.flat, "definitions", []))
+        print(f"wrote {out} ({args.format}, {n} equations)")
     return 0
 
 
