@@ -202,10 +202,12 @@ def check_report(sdae):
     st = sdae.stats
     sizes = [len(b.equations) for b in sdae.blocks]
     loops = [n for n in sizes if n > 1]
+    # as written: a build substituted its classes' definitions before counting
+    n_def = st.get("definitions", 0)
     lines = [f"system {sdae.name}: structure",
-             f"  equations (flat):          {st.get('equations', len(sdae.flat.equations))}",
-             f"  variables (flat):          {st.get('variables', len(sdae.flat.variables))}",
-             f"  definitions substituted:   {st.get('definitions', 0)}",
+             f"  equations (flat):          {st.get('equations', len(sdae.flat.equations)) + n_def}",
+             f"  variables (flat):          {st.get('variables', len(sdae.flat.variables)) + n_def}",
+             f"  definitions substituted:   {n_def}",
              f"  aliases eliminated:        {st.get('aliases', 0)}",
              f"  solved symbolically:       {st.get('solved_symbolically', 0)}",
              f"  states:                    {len(sdae.x)}",

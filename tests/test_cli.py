@@ -84,6 +84,19 @@ def test_check_reports_the_structure(tmp_path):
     assert "largest 1" in out.stdout
 
 
+def test_check_counts_the_equations_as_written_and_the_definitions(tmp_path):
+    from benchtwin.solver import flatten
+    from examples import cooling_loop
+    out = bt("check", "cooling_loop", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    n = _counts(out.stdout)
+    written = flatten(cooling_loop.build())
+    assert n["equations (flat)"] == len(written.equations)
+    assert n["variables (flat)"] == len(written.variables)
+    # the pump's head, the pipes' and the radiator's volume flows and pressure drops...
+    assert n["definitions substituted"] >= 8
+
+
 @pytest.mark.parametrize("fmt, ext", [("graphml", "graphml"), ("dot", "dot"), ("json", "json"),
                                       ("latex", "tex"), ("markdown", "md")])
 def test_graph_formats(tmp_path, monkeypatch, capsys, fmt, ext):
