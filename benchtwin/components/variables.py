@@ -58,6 +58,11 @@ class Declaration:
         return f"<{self.kind} {self.path or self.name} [{self.unit}]>"
 
 
+def declares_potential(decl):
+    """Is ``decl`` a port's potential (a pressure, a temperature, a signal's value)?"""
+    return getattr(decl, "port", None) is not None and not decl.is_flow and not decl.is_stream
+
+
 def owner_name(owner):
     return getattr(owner, "name", "?") if owner is not None else "?"
 

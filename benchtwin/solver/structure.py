@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..components.variables import DerivativeOf, derivative_symbol, lookup
+from ..components.variables import DerivativeOf, declares_potential, derivative_symbol, lookup
 from ..errors import StructuralError
 from .alias import find_aliases
 from ..components.gcpause import gc_paused
@@ -156,7 +156,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         merge_common = USE_CSE
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables),
-             "definitions": len(getattr(flat, "definitions", None) or [])}
+             "definitions": len(flat.definitions)}
     lap = _Laps()
     decls = {v.h: v for v in flat.variables}
     param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
@@ -215,7 +215,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     linear_syms, linear_exprs = [], []
     if ELIMINATE_LINEAR and not keep_potentials and len(matching) == len(res) == len(unknowns):
         lin = [(len(states) + k, v) for k, v in enumerate(algebraic)
-               if v.der_sym is None and _declares_potential(v)]
+               if v.der_sym is None and declares_potential(v)]
         columns = {j for j, _ in lin}
         reduced = eliminate_linear_only(
             equations, res_vec, [v for _, v in lin],
@@ -271,7 +271,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         pattern.rows([s.h for s in states])
     potentials = None
     if keep_potentials:
-        potentials = [False] * len(states) + [_declares_potential(v) for v in algebraic] \
+        potentials = [False] * len(states) + [declares_potential(v) for v in algebraic] \
             if not dummies else [_is_potential(u) for u in unknowns]
     derivative_rows = {i for i, j in matching.items() if j < len(states)}
     fill = _FillTracker(rows, state_rows, streams, potentials, len(states), derivative_rows)
@@ -411,7 +411,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     out_vec = symbols.pick(hashes)
     if out_vec is None:
         out_vec = _vec(exprs)
-    definitions = getattr(flat, "definitions", None) or []
+    definitions = flat.definitions
     if definitions:
         # variables their component's explicit equation defined: their expressions
         for v, _ in definitions:
@@ -732,13 +732,8 @@ def _only_parameters(expr, param_hashes):
     return all(s.element_hash() in param_hashes for s in ca.symvar(expr))
 
 
-def _declares_potential(decl):
-    """Is ``decl`` a port's potential (a pressure, a temperature, a signal's value)?"""
-    return getattr(decl, "port", None) is not None and not decl.is_flow and not decl.is_stream
-
-
 def _is_potential(sym):
-    return _declares_potential(lookup(sym))
+    return declares_potential(lookup(sym))
 
 
 def _is_stream(sym):

@@ -29,7 +29,7 @@ import casadi as ca
 
 from ..components.component import Equation, as_equations
 from ..components.ports import Port, SignalPort
-from ..components.variables import derivative_symbol, lookup, time
+from ..components.variables import declares_potential, derivative_symbol, lookup, time
 from .alias import alias_form
 
 ENABLED = os.environ.get("BENCHTWIN_NO_TEMPLATES", "") in ("", "0")
@@ -358,7 +358,7 @@ def _reduce(comp, equations, inputs, syms, keys):
     if not candidates:
         return None
     potentials = [syms[k] for k, key in enumerate(keys)
-                  if key[0] == "port" and _declares_potential(_declaration(comp, key))]
+                  if key[0] == "port" and declares_potential(_declaration(comp, key))]
     potentials = ca.vertcat(*potentials) if potentials else None
     res = [e.residual for e in equations]
     rhs = [e.rhs for e in equations]
@@ -388,18 +388,14 @@ def _reduce(comp, equations, inputs, syms, keys):
     own = ca.vertcat(*[syms[k] for k in defined])
     # a kept equation before a definition still holds that definition's variable
     remaining = ca.substitute(ca.vertcat(*[res[i] for i in kept]), own, ca.vertcat(*exprs))
+    # free of every defined variable: each definition was checked free of its own and
+    # substituted into all that follows it, the later ones into it
     out = ca.vertcat(remaining, *exprs)
-    if ca.depends_on(out, own):
-        return None  # two definitions in terms of each other: left to the passes
     aliases = _alias_forms([_Residual(r) for r in ca.vertsplit(remaining)], syms,
                            n_unknowns=len(keys))
     return _Reduced(ca.Function("reduced", [inputs], [ca.cse(out)]),
                     [equations[i].label for i in kept], aliases,
                     [keys[k][1] for k in defined])
-
-
-def _declares_potential(decl):
-    return not decl.is_flow and not decl.is_stream
 
 
 class _Residual:
