@@ -288,7 +288,7 @@ def cmd_graph(args):
         return 0
     if out != "-":
         # as the document prints them: written, each definition a build substituted included
-        n = len(sdae.flat.equations) + len(getattr(sdae.flat, "definitions", []))
+        n = len(sdae.flat.equations) + len(sdae.flat.definitions)
         print(f"wrote {out} ({args.format}, {n} equations)")
     return 0
 

@@ -587,7 +587,7 @@ def _split(model):
     flat = getattr(model, "flat", None)
     if flat is None:
         return model, None
-    if getattr(flat, "definitions", None) and flat.root is not None:
+    if flat.definitions and flat.root is not None:
         flat = flatten(flat.root)
     return flat, model
 
