@@ -94,6 +94,11 @@ def parse_tunable(text):
 def compare(path, values, components=999, one_way=False, repeats=7, rtol=1e-6, tunable=None):
     """Per value: ``(value, median simulate time in s, (IDAS steps, residual calls), largest
     final-state difference to the first value's run in K, algebraic unknowns)``."""
+    return _compared(path, values, components, one_way, repeats, rtol, tunable)[0]
+
+
+def _compared(path, values, components, one_way, repeats, rtol, tunable):
+    """:func:`compare`'s rows, and each value's ``(simulator, first result)``."""
     grid = np.linspace(0.0, T_END, N_OUT)
 
     def simulate(v, sim):
@@ -115,25 +120,19 @@ def compare(path, values, components=999, one_way=False, repeats=7, rtol=1e-6, t
             counters[k] = (st["nsteps"], st["nfevals"])
     first = runs[0][2]
     paths = runs[0][1].c.info.x_paths
-    return [(v, statistics.median(t), cnt, max(abs(r.final(p) - first.final(p)) for p in paths),
+    rows = [(v, statistics.median(t), cnt, max(abs(r.final(p) - first.final(p)) for p in paths),
              sim.c.nz) for (v, sim, r), t, cnt in zip(runs, times, counters)]
+    return rows, [(sim, r) for _, sim, r in runs]
 
 
 def run_alone(path, value, components=999, one_way=False, repeats=7, rtol=1e-6,
               tunable=None):
     """One value in this process: ``{"median": s, "counters": (steps, residual calls),
     "nz": algebraic unknowns, "final": {state path: final value}}``."""
-    (sim,) = ladder_systems(path, [value], components, one_way, tunable)
-    grid = np.linspace(0.0, T_END, N_OUT)
-    times, res = [], None
-    for _ in range(repeats + 1):  # the first run makes the integrator: not timed
-        t0 = time.perf_counter()
-        with holding(path, value):
-            res = sim.simulate(T_END, t=grid, inputs=ladder.LADDER_INPUTS, rtol=rtol, atol=rtol)
-        times.append(time.perf_counter() - t0)
-    st = sim.c.last_integrator_stats
-    return {"median": statistics.median(times[1:]), "counters": (st["nsteps"], st["nfevals"]),
-            "nz": sim.c.nz, "final": {p: float(res.final(p)) for p in sim.c.info.x_paths}}
+    [(_, median, counters, _, nz)], [(sim, res)] = _compared(
+        path, [value], components, one_way, repeats, rtol, tunable)
+    return {"median": median, "counters": counters, "nz": nz,
+            "final": {p: float(res.final(p)) for p in sim.c.info.x_paths}}
 
 
 def compare_in_processes(path, texts, processes, options):
