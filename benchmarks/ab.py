@@ -2,7 +2,7 @@
 
     python benchmarks/ab.py MODULE.CONSTANT A B [--components 999] [--one-way]
                             [--repeats 7] [--rtol 1e-6] [--tunable rad0.UA,pump.H0]
-                            [--processes K]
+                            [--processes K] [--build]
 
 e.g. ``python benchmarks/ab.py benchtwin.solver.compile.HOIST_PARAMETERS True False``.
 
@@ -19,6 +19,15 @@ does (the twelfth session: one change measured 1.26x, 1.27x and 0.94x in three s
 runs, 0.89x in fresh processes). ``--processes K`` runs each value in ``K`` fresh
 processes instead, in alternating order, each building once and taking the median of
 its ``--repeats`` runs; it prints the median over the processes and each process's.
+
+``--build`` times the build instead (``--processes`` required, 5 by default: a class's
+template is traced once per process, so only a fresh process times a whole build), from
+Python objects to a ready integrator as ``run.py --build-only`` does: per value the
+median build, its stages and structure's passes, and the DAE's size (states, algebraic
+unknowns, operations of ``[ode; alg]``), so that a change meant to leave the DAE as it
+was can be seen to.
+
+    python benchmarks/ab.py benchtwin.solver.templates.SUBSTITUTE_DEFINITIONS True False --build
 """
 
 import argparse
@@ -135,6 +144,58 @@ def run_alone(path, value, components=999, one_way=False, repeats=7, rtol=1e-6,
             "final": {p: float(res.final(p)) for p in sim.c.info.x_paths}}
 
 
+def build_alone(path, value, components=999, one_way=False):
+    """One build in this process with the constant at ``value``: ``run.py``'s stage times
+    (s; ``build`` their sum), ``passes`` (structure's, s) and the DAE's size."""
+    import run
+    with holding(path, value):
+        times, csys = run.build_stages(lambda: ladder.cooling_ladder(
+            ladder.branches_for(components), allow_flow_reversal=not one_way))
+        times["integrator"], _ = run.clock(lambda: csys.integrator(
+            np.linspace(0.0, 1.0, N_OUT), run.RTOL, run.ATOL))
+    times["build"] = sum(times.values())
+    return {"times": times, "passes": csys.sdae.stats.get("seconds", {}),
+            "size": [csys.nx, csys.nz, csys.span_dae.n_instructions()]}
+
+
+def compare_builds(path, texts, processes, components=999, one_way=False):
+    """:func:`build_alone` for each value in ``processes`` fresh processes (alternating
+    order); returns ``{text: [result per process]}``."""
+    options = ["--components", str(components)] + (["--one-way"] if one_way else [])
+    results = {t: [] for t in texts}
+    for k in range(processes):
+        for text in (texts if k % 2 == 0 else texts[::-1]):
+            out = subprocess.run([sys.executable, os.path.abspath(__file__), path, text,
+                                  "--alone", "--build", *options],
+                                 capture_output=True, text=True)
+            if out.returncode:
+                raise SystemExit(f"value {text}: the child process failed:\n{out.stderr}")
+            results[text].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    return results
+
+
+def print_builds(path, texts, results, components, one_way):
+    """The table of :func:`compare_builds`' results: medians, and the ratio to the first."""
+    stages = ["construct", "flatten", "structure", "functions", "integrator"]
+    runs = next(iter(results.values()))
+    print(f"ladder, {ladder.ladder_components(ladder.branches_for(components))} components"
+          f"{', one-way' if one_way else ''}: build from Python objects to an integrator, "
+          f"median over {len(runs)} fresh processes each (alternating), s")
+    base = statistics.median(r["times"]["build"] for r in results[texts[0]])
+    for text in texts:
+        rs = results[text]
+        build = statistics.median(r["times"]["build"] for r in rs)
+        x, z, ops = rs[0]["size"]
+        print(f"  {path} = {text:>8}: {build:7.3f} s ({build / base:.3f}x)  "
+              + "  ".join(f"{s} {statistics.median(r['times'][s] for r in rs):.3f}"
+                          for s in stages)
+              + f"  | DAE {x} x, {z} z, {ops} ops")
+        print("      passes: " + "  ".join(
+            f"{p} {statistics.median(r['passes'][p] for r in rs):.3f}"
+            for p in rs[0]["passes"]))
+        print("      builds: " + ", ".join(f"{r['times']['build']:.3f}" for r in rs))
+
+
 def compare_in_processes(path, texts, processes, options):
     """Like :func:`compare`, each value in ``processes`` fresh processes (alternating
     order); ``texts``: the values as given; ``options``: the other arguments as given.
@@ -170,9 +231,19 @@ def main(argv=None):
                          "`sim ev`: rad0.UA,pump.H0); every other one evaluated")
     ap.add_argument("--processes", type=int, default=0, metavar="K",
                     help="run each value in K fresh processes, alternating (see above)")
+    ap.add_argument("--build", action="store_true",
+                    help="time the build, not the simulation (fresh processes; see above)")
     ap.add_argument("--alone", action="store_true", help=argparse.SUPPRESS)  # a child's run
     a = ap.parse_args(argv)
     values = [parse_value(v) for v in a.values]
+    if a.build:
+        if a.alone:
+            print(json.dumps(build_alone(a.constant, values[0], a.components, a.one_way)))
+            return
+        results = compare_builds(a.constant, a.values, a.processes or 5, a.components,
+                                 a.one_way)
+        print_builds(a.constant, a.values, results, a.components, a.one_way)
+        return
     if a.alone:
         print(json.dumps(run_alone(a.constant, values[0], a.components, a.one_way, a.repeats,
                                    a.rtol, parse_tunable(a.tunable))))

@@ -200,6 +200,23 @@ def test_side_by_side_tool_in_fresh_processes_builds_each_value_there():
     assert nz1 > nz4 and d1 < 1e-3  # built with its own value in its own process
 
 
+def test_side_by_side_build_tool_builds_each_value_in_its_own_process(capsys):
+    import ab
+    path = "benchtwin.solver.structure.MAX_FILL"
+    results = ab.compare_builds(path, ["4", "1"], 1, components=47)
+    (four,), (one,) = results["4"], results["1"]
+    stages = ("construct", "flatten", "structure", "functions", "integrator")
+    for r in (four, one):
+        assert all(r["times"][s] > 0 for s in stages)
+        assert abs(r["times"]["build"] - sum(r["times"][s] for s in stages)) < 1e-9
+        assert r["passes"]["aliases"] > 0
+    # each process built with its own value: a fill cap of 1 keeps more unknowns algebraic
+    assert four["size"][0] == one["size"][0] and one["size"][1] > four["size"][1]
+    ab.print_builds(path, ["4", "1"], results, 47, False)
+    out = capsys.readouterr().out
+    assert "(1.000x)" in out and "passes: aliases" in out
+
+
 def test_step_count_tool_restores_the_constant_and_counts_the_floor():
     import importlib
 
