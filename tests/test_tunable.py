@@ -32,8 +32,9 @@ def test_evaluated_parameters_give_the_same_trajectories_from_fewer_operations()
     every = _ladder()
     evaluated = _ladder(tunable=["rad0.UA", "pump.H0"])
     assert len(evaluated.info.evaluated) == every.np - 2
-    # folded constants and the terms of zero-valued parameters (elevations) are gone
-    assert evaluated.span_dae.n_instructions() < 0.95 * every.span_dae.n_instructions()
+    # folded constants and the terms of zero-valued parameters (elevations) are gone:
+    # several in every branch (its hoses and radiator; 8 a branch, less 2, on this ladder)
+    assert evaluated.span_dae.n_instructions() <= every.span_dae.n_instructions() - 5 * 4
     a, b = _final(every), _final(evaluated)
     assert np.max(np.abs(a - b)) < 1e-9 * np.max(np.abs(a))
 

@@ -470,8 +470,13 @@ def structure(flat, merge_common=None, keep_potentials=False):
 #: to build (0.22 s at 999 components, 3.7 s at 9,999), paid back after ten runs
 USE_CSE = True
 
-#: algebraic loops at least this large are torn (explicit equations substituted)
-MIN_TORN_BLOCK = 64
+#: algebraic loops at least this large are torn (explicit equations substituted).
+#: 32, not 64 as first chosen: since each class's definitions are substituted before the
+#: structural passes, a loop holds fewer equations (the 47-component ladder's network loop
+#: 33 instead of 120), and at 64 it went whole to Newton: 49 algebraic unknowns instead of
+#: 21, simulations 1.08x (one-way) to 1.48x slower (``ab.py ... MIN_TORN_BLOCK 64 32
+#: --components 47 --processes 6``). No example has a loop of 32-63 equations
+MIN_TORN_BLOCK = 32
 
 #: most unknowns and states an expression may depend on after symbolic substitution;
 #: wider ones stay algebraic, so every row of the DAE Jacobian stays short (few colours).
