@@ -28,6 +28,13 @@ unknowns, operations of ``[ode; alg]``), so that a change meant to leave the DAE
 was can be seen to.
 
     python benchmarks/ab.py benchtwin.solver.templates.SUBSTITUTE_DEFINITIONS True False --build
+
+Two commits side by side: give ``tree`` for the constant and two source trees as the
+values (a ``git worktree`` of the older commit, and this one); each child process then
+imports that tree's benchtwin (``--processes`` or ``--build`` needed):
+
+    git worktree add /tmp/wt_before HEAD~1
+    python benchmarks/ab.py tree /tmp/wt_before . --build
 """
 
 import argparse
@@ -68,10 +75,31 @@ def parse_value(text):
         return text
 
 
+#: the pseudo-constant whose values are source trees: ``ab.py tree DIR DIR --build`` builds
+#: each tree's benchtwin (a worktree of an older commit, this one), each in its own processes
+TREE = "tree"
+
+
+def child_environment(path, text):
+    """The environment of a child process for value ``text``: for :data:`TREE`, the tree's
+    package first on the path, so that ``import benchtwin`` finds that tree's."""
+    env = dict(os.environ)
+    if path == TREE:
+        tree = os.path.abspath(text)
+        if not os.path.isfile(os.path.join(tree, "benchtwin", "__init__.py")):
+            raise SystemExit(f"{text}: not a benchtwin source tree (no benchtwin/__init__.py)")
+        env["PYTHONPATH"] = os.pathsep.join([tree] + [x for x in env.get("PYTHONPATH", "")
+                                                       .split(os.pathsep) if x])
+    return env
+
+
 @contextlib.contextmanager
 def holding(path, value):
     """The module constant at dotted ``path`` set to ``value`` inside the block, restored
-    after it."""
+    after it (nothing for :data:`TREE`: the process already runs that tree)."""
+    if path == TREE:
+        yield
+        return
     module, name = _target(path)
     original = getattr(module, name)
     setattr(module, name, value)
@@ -154,8 +182,10 @@ def build_alone(path, value, components=999, one_way=False):
         times["integrator"], _ = run.clock(lambda: csys.integrator(
             np.linspace(0.0, 1.0, N_OUT), run.RTOL, run.ATOL))
     times["build"] = sum(times.values())
+    import benchtwin
     return {"times": times, "passes": csys.sdae.stats.get("seconds", {}),
-            "size": [csys.nx, csys.nz, csys.span_dae.n_instructions()]}
+            "size": [csys.nx, csys.nz, csys.span_dae.n_instructions()],
+            "package": os.path.dirname(os.path.dirname(os.path.abspath(benchtwin.__file__)))}
 
 
 def compare_builds(path, texts, processes, components=999, one_way=False):
@@ -167,10 +197,15 @@ def compare_builds(path, texts, processes, components=999, one_way=False):
         for text in (texts if k % 2 == 0 else texts[::-1]):
             out = subprocess.run([sys.executable, os.path.abspath(__file__), path, text,
                                   "--alone", "--build", *options],
-                                 capture_output=True, text=True)
+                                 capture_output=True, text=True,
+                                 env=child_environment(path, text))
             if out.returncode:
                 raise SystemExit(f"value {text}: the child process failed:\n{out.stderr}")
-            results[text].append(json.loads(out.stdout.strip().splitlines()[-1]))
+            result = json.loads(out.stdout.strip().splitlines()[-1])
+            if path == TREE and os.path.realpath(result["package"]) != os.path.realpath(text):
+                raise SystemExit(f"tree {text}: the child imported benchtwin from "
+                                 f"{result['package']} instead")
+            results[text].append(result)
     return results
 
 
@@ -204,7 +239,8 @@ def compare_in_processes(path, texts, processes, options):
     for k in range(processes):
         for text in (texts if k % 2 == 0 else texts[::-1]):
             out = subprocess.run([sys.executable, os.path.abspath(__file__), path, text,
-                                  "--alone", *options], capture_output=True, text=True)
+                                  "--alone", *options], capture_output=True, text=True,
+                                 env=child_environment(path, text))
             if out.returncode:
                 raise SystemExit(f"value {text}: the child process failed:\n{out.stderr}")
             results[text].append(json.loads(out.stdout.strip().splitlines()[-1]))
@@ -236,6 +272,9 @@ def main(argv=None):
     ap.add_argument("--alone", action="store_true", help=argparse.SUPPRESS)  # a child's run
     a = ap.parse_args(argv)
     values = [parse_value(v) for v in a.values]
+    if a.constant == TREE and not (a.build or a.processes or a.alone):
+        raise SystemExit("tree: each tree runs in its own processes: give --processes K "
+                         "or --build")
     if a.build:
         if a.alone:
             print(json.dumps(build_alone(a.constant, values[0], a.components, a.one_way)))

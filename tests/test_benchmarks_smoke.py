@@ -8,6 +8,7 @@ import os
 import sys
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
 
@@ -215,6 +216,20 @@ def test_side_by_side_build_tool_builds_each_value_in_its_own_process(capsys):
     ab.print_builds(path, ["4", "1"], results, 47, False)
     out = capsys.readouterr().out
     assert "(1.000x)" in out and "passes: aliases" in out
+
+
+def test_side_by_side_build_tool_takes_source_trees(tmp_path):
+    import ab
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    results = ab.compare_builds(ab.TREE, [root], 1, components=47)
+    (run,), = results.values()
+    # the child imported the tree it was given, and built the ladder from it
+    assert os.path.realpath(run["package"]) == os.path.realpath(root)
+    assert run["times"]["build"] > 0 and run["size"][0] == 24
+    with pytest.raises(SystemExit, match="not a benchtwin source tree"):
+        ab.child_environment(ab.TREE, str(tmp_path))
+    with pytest.raises(SystemExit, match="its own processes"):
+        ab.main([ab.TREE, root, root])
 
 
 def test_step_count_tool_restores_the_constant_and_counts_the_floor():
