@@ -179,7 +179,7 @@ def _default_plot(res, path):
 
 # -- check ------------------------------------------------------------------------
 def _structured(spec):
-    """(name, StructuredDAE) of an example: built, flattened, analysed, compiled."""
+    """(name, CompiledSystem) of an example: built, flattened, analysed, compiled."""
     from . import build
     from .components import Component
     from .io.examples import example_name, load_example
@@ -188,17 +188,18 @@ def _structured(spec):
     if not isinstance(system, Component):
         raise InputError(f"example {spec!r}: build() returned {type(system).__name__}, "
                          "not a Component", hint="build() returns the system to simulate")
-    return example_name(spec), build(system).sdae
+    return example_name(spec), build(system)
 
 
 def cmd_check(args):
-    _name, sdae = _structured(args.example)
-    print(check_report(sdae))
+    _name, csys = _structured(args.example)
+    print(check_report(csys.sdae, csys.build_seconds))
     return 0
 
 
-def check_report(sdae):
-    """The text ``benchtwin check`` prints for a :class:`StructuredDAE`."""
+def check_report(sdae, seconds=None):
+    """The text ``benchtwin check`` prints for a :class:`StructuredDAE`; ``seconds``: the
+    build's stage times (:attr:`CompiledSystem.build_seconds`), printed last."""
     st = sdae.stats
     sizes = [len(b.equations) for b in sdae.blocks]
     loops = [n for n in sizes if n > 1]
@@ -251,6 +252,16 @@ def check_report(sdae):
     for path, start in zip(sdae.u_paths, sdae.u_start):
         unit = next((i.unit for i in sdae.flat.inputs if i.path == path), "")
         lines.append(f"  {path} [{unit}], default {start:g}")
+    if seconds:
+        lines.append("")
+        lines.append(f"build time: {sum(seconds.values()):.3f} s")
+        passes = st.get("seconds") or {}
+        for stage, s in seconds.items():
+            detail = ""
+            if stage == "structure" and passes:
+                detail = " (" + ", ".join(f"{k.replace('_', ' ')} {v:.3f}"
+                                          for k, v in passes.items() if v >= 0.0005) + ")"
+            lines.append(f"  {stage + ':':26} {s:.3f} s{detail}")
     return "\n".join(lines)
 
 
@@ -272,7 +283,8 @@ def _report_lines(report):
 
 # -- graph ------------------------------------------------------------------------
 def cmd_graph(args):
-    name, sdae = _structured(args.example)
+    name, csys = _structured(args.example)
+    sdae = csys.sdae
     out = args.output or f"{name}.{GRAPH_EXT[args.format]}"
     if args.format in ("latex", "markdown"):
         from .io.latex import latex_document, markdown_document

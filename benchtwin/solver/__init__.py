@@ -9,6 +9,8 @@ The pipeline, one pass a step, each taking one object and returning a new one::
     res = Simulator(csys).simulate(t_end, inputs=..., params=...)
 """
 
+import logging
+
 from ..errors import InputError, StructuralError
 from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
@@ -19,6 +21,9 @@ from .structure import StructuredDAE, structure
 
 __all__ = ["flatten", "structure", "CompiledSystem", "Simulator", "Result", "FlatModel",
            "StructuredDAE", "build", "simulate", "steady_state"]
+
+#: each build's sizes and stage times at INFO level (``logging.basicConfig(level="INFO")``)
+_log = logging.getLogger("benchtwin.build")
 
 
 def build(system, compile_c=False, merge_common=None, keep_potentials=False, tunable=None):
@@ -41,6 +46,9 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
     evaluated into the equations at its value, as Modelica tools do with
     ``Evaluate=true`` (see :class:`CompiledSystem`). ``None`` (the default): every
     parameter is tunable.
+
+    Where the time went: :attr:`CompiledSystem.build_seconds`, also logged at INFO level
+    by the ``benchtwin.build`` logger.
     """
     from .structure import USE_CSE  # read now: a test or benchmark may have changed it
     merge = USE_CSE if merge_common is None else merge_common
@@ -57,6 +65,10 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
             sdae = _structured(system, merge_common, keep_potentials)
         cached = CompiledSystem(sdae, tunable=tunable)
         builds[key] = cached
+        if _log.isEnabledFor(logging.INFO):
+            _log.info("built %s: %d states, %d algebraic unknowns; %s", system.name,
+                      cached.nx, cached.nz, ", ".join(
+                          f"{stage} {s:.3f} s" for stage, s in cached.build_seconds.items()))
     if compile_c and getattr(cached, "compiled_library", None) is None:
         cached.compile_c()
     return cached

@@ -9,6 +9,7 @@ integrator built for its (normalized) output grid.
 
 import math
 from dataclasses import dataclass, field
+from time import perf_counter
 
 import casadi as ca
 import numpy as np
@@ -201,6 +202,18 @@ MERGE_AFTER_EVALUATION = False
 COLLECT_LIKE_TERMS = True
 
 
+def _stage_seconds(sdae):
+    """``{"flatten": s, "structure": s}`` of ``sdae``, as far as it recorded them."""
+    out = {}
+    flat = getattr(sdae, "flat", None)
+    if flat is not None and getattr(flat, "seconds", 0.0):
+        out["flatten"] = flat.seconds
+    passes = sdae.stats.get("seconds")
+    if passes:
+        out["structure"] = sum(passes.values())
+    return out
+
+
 def _hoist_parameters(exprs, p):
     """``(exprs', (d_symbols, d_expressions))``: ``exprs`` with every subexpression that
     depends on parameters ``p`` alone (and is more than one parameter) replaced by a new
@@ -245,6 +258,7 @@ class CompiledSystem:
 
     @gc_paused
     def __init__(self, sdae, tunable=None):
+        started = perf_counter()
         self.sdae = sdae
         self.info = system_info(sdae)
         #: what was asked (paths), kept for a rebuild of the same system
@@ -312,6 +326,18 @@ class CompiledSystem:
             "span_dae", [tau, self.x, self.z, ca.vertcat(self.p, d_sym, u0, u1, t0, dt),
                          ca.SX(0, 1)],
             [dt * ode, alg, ca.SX(0, 1), ca.SX(0, 1)], ca.dyn_in(), ca.dyn_out())
+        self._seconds = _stage_seconds(sdae)
+        self._seconds["functions"] = perf_counter() - started
+
+    @property
+    def build_seconds(self):
+        """Wall time of each stage that made this system, in s: ``flatten``, ``structure``
+        (its passes in ``sdae.stats["seconds"]``; both belong to the StructuredDAE, which
+        builds of other ``tunable`` sets share), ``functions`` (this object's CasADi
+        Functions) and, once the first integrator is made, ``jacobians`` (the Jacobian
+        and residual functions every IDAS/CVODES integrator of it shares). Where a build
+        goes, as ``benchtwin check`` prints it."""
+        return dict(getattr(self, "_seconds", {}))
 
     def _parameters_in_equations(self):
         """``p`` as the span DAE sees it: the symbols, the evaluated ones replaced by
@@ -401,7 +427,7 @@ class CompiledSystem:
     def __getstate__(self):
         state = {k: getattr(self, k) for k in self._FUNCTIONS}
         state.update(info=self.info, output_paths=self.output_paths,
-                     event_updates=self.event_updates,
+                     event_updates=self.event_updates, seconds=self.build_seconds,
                      sizes=(self.nx, self.nz, self.np, self.nu),
                      index_reduced=self.index_reduced, tunable=self.tunable)
         return state
@@ -415,6 +441,7 @@ class CompiledSystem:
         self.nx, self.nz, self.np, self.nu = state["sizes"]
         self.index_reduced = state.get("index_reduced", False)
         self.tunable = state.get("tunable")
+        self._seconds = dict(state.get("seconds", {}))
         self.sdae = None
         self._maps = {}
         self.x = ca.SX.sym("x", self.nx)
@@ -510,11 +537,14 @@ class CompiledSystem:
             return {}
         made = self.__dict__.get("_prebuilt_functions")
         if made is None:
+            started = perf_counter()
             f = self.span_dae
             made = {"jacF": f.factory("jacF", ["t", "x", "z", "p", "u"],
                                       ["jac:ode:x", "jac:alg:x", "jac:ode:z", "jac:alg:z"]),
                     "daeF": f.factory("daeF", ["t", "x", "z", "p", "u"], ["ode", "alg"])}
             self._prebuilt_functions = made
+            if hasattr(self, "_seconds"):
+                self._seconds["jacobians"] = perf_counter() - started
         return made
 
     def _abstol(self, atol):

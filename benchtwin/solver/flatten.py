@@ -12,6 +12,7 @@ port *is* its inner port, so sets merge across levels). Each set yields
 """
 
 from dataclasses import dataclass, field
+from time import perf_counter
 
 import casadi as ca
 
@@ -87,6 +88,8 @@ class FlatModel:
     #: component defines, substituted away (``flatten(..., definitions=True)``); not
     #: among ``variables``, and their equations not among ``equations``
     definitions: list = field(default_factory=list)
+    #: wall time :func:`flatten` took to make this model (s)
+    seconds: float = 0.0
 
     def declared_variables(self):
         """Every variable of the model: the unknowns and the defined ones."""
@@ -174,6 +177,7 @@ def flatten(root, interface=None, definitions=False):
     -------
     FlatModel
     """
+    started = perf_counter()
     interface = interface or set()
     definitions = bool(definitions) and templates.SUBSTITUTE_DEFINITIONS
     comps = list(root.walk())
@@ -280,7 +284,7 @@ def flatten(root, interface=None, definitions=False):
         kept_definitions = _definitions_used_elsewhere(defined, substituted, events,
                                                        variables, equations)
     return FlatModel(root.name, variables, parameters, discretes, inputs, equations,
-                     events, sets, comps, root, kept_definitions)
+                     events, sets, comps, root, kept_definitions, perf_counter() - started)
 
 
 def _definitions_used_elsewhere(defined, direct, events, variables, equations):

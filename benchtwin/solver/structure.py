@@ -154,10 +154,11 @@ def structure(flat, merge_common=None, keep_potentials=False):
     """
     if merge_common is None:
         merge_common = USE_CSE
+    lap = _Laps()
     check_references(flat)
     stats = {"equations": len(flat.equations), "variables": len(flat.variables),
              "definitions": len(flat.definitions)}
-    lap = _Laps()
+    lap("references")
     decls = {v.h: v for v in flat.variables}
     param_syms = [p.sym for p in flat.parameters] + [d.sym for d in flat.discretes]
 
