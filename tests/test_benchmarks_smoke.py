@@ -215,7 +215,7 @@ def test_side_by_side_build_tool_builds_each_value_in_its_own_process(capsys):
     assert four["size"][0] == one["size"][0] and one["size"][1] > four["size"][1]
     ab.print_builds(path, ["4", "1"], results, 47, False)
     out = capsys.readouterr().out
-    assert "(1.000x)" in out and "passes: aliases" in out
+    assert "(1.000x)" in out and "passes: references" in out and " aliases " in out
 
 
 def test_side_by_side_build_tool_takes_source_trees(tmp_path):

@@ -6,7 +6,7 @@ from benchtwin.solver import flatten, structure
 
 from bench import ladder
 
-PASSES = {"aliases", "matching", "loop_equations", "checks_and_index_reduction", "blt",
+PASSES = {"references", "aliases", "matching", "loop_equations", "checks_and_index_reduction", "blt",
           "solving_and_tearing", "substitution", "common_subexpressions",
           "outputs_and_starts"}
 
@@ -19,7 +19,7 @@ def test_the_passes_account_for_the_structure_time():
     seconds = sdae.stats["seconds"]
     assert set(seconds) == PASSES
     assert all(v >= 0.0 for v in seconds.values())
-    # everything but the reference check before the first pass and the result's assembly
+    # everything but the result's assembly
     assert 0.5 * wall < sum(seconds.values()) <= wall
     # no merge asked, no time in it
     assert structure(flat, merge_common=False).stats["seconds"]["common_subexpressions"] < \
