@@ -28,6 +28,7 @@ simulation from a fresh interpreter, imports included (:mod:`first_run`).
 
 import argparse
 import functools
+import inspect
 import json
 import math
 import os
@@ -73,11 +74,17 @@ def median_time(f, k):
     return statistics.median(clock(f)[0] for _ in range(k))
 
 
+#: flatten as ``build()`` does; a source tree from before the definitions (which
+#: ``ab.py tree`` may import) flattens as written
+FLATTEN_AS_BUILD = {"definitions": True} \
+    if "definitions" in inspect.signature(flatten).parameters else {}
+
+
 def build_stages(make):
     """Time each stage from Python objects to a ready integrator; returns (times, csys)."""
     t = {}
     t["construct"], system = clock(make)
-    t["flatten"], flat = clock(lambda: flatten(system, definitions=True))
+    t["flatten"], flat = clock(lambda: flatten(system, **FLATTEN_AS_BUILD))
     t["structure"], sdae = clock(lambda: structure(flat))
     t["functions"], csys = clock(lambda: CompiledSystem(sdae))
     return t, csys
