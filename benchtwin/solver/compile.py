@@ -337,7 +337,7 @@ class CompiledSystem:
         Functions) and, once the first integrator is made, ``jacobians`` (the Jacobian
         and residual functions every IDAS/CVODES integrator of it shares). Where a build
         goes, as ``benchtwin check`` prints it."""
-        return dict(getattr(self, "_seconds", {}))
+        return dict(self._seconds)
 
     def _parameters_in_equations(self):
         """``p`` as the span DAE sees it: the symbols, the evaluated ones replaced by
@@ -543,8 +543,7 @@ class CompiledSystem:
                                       ["jac:ode:x", "jac:alg:x", "jac:ode:z", "jac:alg:z"]),
                     "daeF": f.factory("daeF", ["t", "x", "z", "p", "u"], ["ode", "alg"])}
             self._prebuilt_functions = made
-            if hasattr(self, "_seconds"):
-                self._seconds["jacobians"] = perf_counter() - started
+            self._seconds["jacobians"] = perf_counter() - started
         return made
 
     def _abstol(self, atol):
