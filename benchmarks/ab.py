@@ -20,8 +20,9 @@ runs, 0.89x in fresh processes). ``--processes K`` runs each value in ``K`` fres
 processes instead, in alternating order, each building once and taking the median of
 its ``--repeats`` runs; it prints the median over the processes and each process's.
 
-``--build`` times the build instead (``--processes`` required, 5 by default: a class's
-template is traced once per process, so only a fresh process times a whole build), from
+``--build`` times the build instead, in fresh processes (``--processes K``, 5 by default:
+a class's template is traced once per process, so only a fresh process times a whole
+build), from
 Python objects to a ready integrator as ``run.py --build-only`` does: per value the
 median build, its stages and structure's passes, and the DAE's size (states, algebraic
 unknowns, operations of ``[ode; alg]``), so that a change meant to leave the DAE as it
@@ -191,21 +192,28 @@ def build_alone(path, value, components=999, one_way=False):
 def compare_builds(path, texts, processes, components=999, one_way=False):
     """:func:`build_alone` for each value in ``processes`` fresh processes (alternating
     order); returns ``{text: [result per process]}``."""
-    options = ["--components", str(components)] + (["--one-way"] if one_way else [])
+    options = ["--build", "--components", str(components)] + (["--one-way"] if one_way else [])
+    results = _in_children(path, texts, processes, options)
+    for text, runs in results.items():
+        for result in runs:
+            if path == TREE and os.path.realpath(result["package"]) != os.path.realpath(text):
+                raise SystemExit(f"tree {text}: the child imported benchtwin from "
+                                 f"{result['package']} instead")
+    return results
+
+
+def _in_children(path, texts, processes, options):
+    """``{text: [the JSON each child printed]}``: this script run alone for each value in
+    ``processes`` fresh processes, the values in alternating order."""
     results = {t: [] for t in texts}
     for k in range(processes):
         for text in (texts if k % 2 == 0 else texts[::-1]):
             out = subprocess.run([sys.executable, os.path.abspath(__file__), path, text,
-                                  "--alone", "--build", *options],
-                                 capture_output=True, text=True,
+                                  "--alone", *options], capture_output=True, text=True,
                                  env=child_environment(path, text))
             if out.returncode:
                 raise SystemExit(f"value {text}: the child process failed:\n{out.stderr}")
-            result = json.loads(out.stdout.strip().splitlines()[-1])
-            if path == TREE and os.path.realpath(result["package"]) != os.path.realpath(text):
-                raise SystemExit(f"tree {text}: the child imported benchtwin from "
-                                 f"{result['package']} instead")
-            results[text].append(result)
+            results[text].append(json.loads(out.stdout.strip().splitlines()[-1]))
     return results
 
 
@@ -235,15 +243,7 @@ def compare_in_processes(path, texts, processes, options):
     """Like :func:`compare`, each value in ``processes`` fresh processes (alternating
     order); ``texts``: the values as given; ``options``: the other arguments as given.
     Returns ``(rows, per-process medians)``."""
-    results = {t: [] for t in texts}
-    for k in range(processes):
-        for text in (texts if k % 2 == 0 else texts[::-1]):
-            out = subprocess.run([sys.executable, os.path.abspath(__file__), path, text,
-                                  "--alone", *options], capture_output=True, text=True,
-                                 env=child_environment(path, text))
-            if out.returncode:
-                raise SystemExit(f"value {text}: the child process failed:\n{out.stderr}")
-            results[text].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    results = _in_children(path, texts, processes, options)
     first = results[texts[0]][0]["final"]
     rows = []
     for text in texts:
