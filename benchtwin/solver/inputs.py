@@ -28,6 +28,10 @@ class Table:
         if t.ndim != 1 or t.shape != v.shape or len(t) == 0:
             raise InputError("Table needs 1-D times and values of the same length",
                              hint="pass Table(times, values)")
+        if not np.all(np.isfinite(t)):
+            k = int(np.argmax(~np.isfinite(t)))
+            raise InputError(f"Table time at row {k} is {t[k]}, not a finite number of seconds",
+                             hint="give every row a time in s")
         if np.any(np.diff(t) <= 0):
             k = int(np.argmax(np.diff(t) <= 0))
             raise InputError(f"Table times must increase strictly; row {k + 1} has "

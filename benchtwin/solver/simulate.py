@@ -24,6 +24,10 @@ from .results import Result
 from .sx import constant_entries
 
 
+#: most output points a grid made from ``dt`` may have: a horizon of 1e12 s at dt = 1 s
+#: would need 8 TB for its time column alone
+MAX_OUTPUT_POINTS = 10_000_000
+
 #: how far (a fraction of its nominal value) a bounded variable may pass its bound before
 #: a result is flagged: the width of the smooth flow laws' rounding (1e-4 kg/s on a
 #: 1 kg/s coolant flow), below which a "reversed" flow is rounding, not physics
@@ -385,12 +389,30 @@ class Simulator:
     def _grid(t0, t_end, dt, t):
         if t is not None:
             g = np.asarray(t, dtype=float)
-            if g.ndim != 1 or len(g) < 2 or np.any(np.diff(g) <= 0):
+            if g.ndim != 1 or len(g) < 2:
                 raise InputError("output times t must be increasing, with at least two points")
+            if not np.all(np.isfinite(g)):
+                k = int(np.argmax(~np.isfinite(g)))
+                raise InputError(f"output time t[{k}] is {g[k]}, not a finite number of seconds",
+                                 hint="give every output time in s")
+            if np.any(np.diff(g) <= 0):
+                k = int(np.argmax(np.diff(g) <= 0))
+                raise InputError(f"output times t must increase strictly; t[{k + 1}] = "
+                                 f"{g[k + 1]} follows t[{k}] = {g[k]}", hint="sort the times")
             return g
+        if not (np.isfinite(t0) and np.isfinite(t_end)):
+            raise InputError(f"t0 ({t0}) and t_end ({t_end}) must be finite numbers of seconds")
         if not t_end > t0:
             raise InputError(f"t_end ({t_end}) must be after t0 ({t0})")
+        if dt is not None and not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"dt must be a positive number of seconds, got {dt}",
+                             hint="give the output interval in s, or t=[...] for the times")
         n = int(round((t_end - t0) / dt)) if dt else 500
+        if n > MAX_OUTPUT_POINTS:
+            raise InputError(
+                f"{n + 1:,} output points from t0 = {t0:g} to t_end = {t_end:g} s every "
+                f"dt = {dt:g} s: more than {MAX_OUTPUT_POINTS + 1:,}",
+                hint="give a larger dt, or t=[...] with the times you need")
         return np.linspace(t0, t_end, max(n, 1) + 1)
 
     def _integrate(self, pts, x, z, p, ua, ub, rtol, atol, solver, max_step, z_solved=False):
