@@ -52,3 +52,37 @@ def test_a_table_time_that_is_not_a_number_is_refused():
 def test_a_grid_that_is_fine_still_runs():
     res = bt.simulate(rc(), 25.0, t=np.linspace(0.0, 25.0, 6))
     assert res["mass.T"][-1] == pytest.approx(300.0 + 100.0 * math.exp(-5.0), rel=1e-5)
+
+
+def test_a_system_changed_after_a_build_is_built_again():
+    from benchtwin.components.component import set_parameters
+    s = rc()
+    first = bt.build(s)
+    assert bt.build(s) is first  # unchanged: the cached build
+    # a part and a connection added after the first run (gave the old system's 300.67 K)
+    def add_extra(system):
+        system.extra = HeatCapacitor("extra", C=10.0, T_start=600.0)
+        bt.connect(system.extra.port, system.wall.port_a)
+        return system
+
+    res = bt.simulate(add_extra(s), 25.0, dt=1.0)
+    assert bt.build(s) is not first and "extra.T" in res.paths
+    fresh = bt.simulate(add_extra(rc()), 25.0, dt=1.0)
+    assert res["mass.T"][-1] == pytest.approx(fresh["mass.T"][-1], rel=1e-9)
+    # 20 J/K on 2 W/K from one of the starts (the two bodies share a node): not rc's
+    assert abs(res["mass.T"][-1] - (300.0 + 100.0 * math.exp(-5.0))) > 5.0
+    # a parameter value set on the system after a build (gave the old value's result)
+    s = rc()
+    bt.simulate(s, 25.0, dt=1.0)
+    set_parameters(s, {"wall.G": 0.0})
+    assert bt.simulate(s, 25.0, dt=1.0)["mass.T"][-1] == pytest.approx(400.0, rel=1e-12)
+
+
+def test_a_change_deep_in_a_subsystem_reaches_the_root():
+    outer = bt.Component("outer")
+    outer.inner = rc("inner")
+    first = bt.build(outer)
+    outer.inner.wall.parameters["G"].value = 4.0  # straight on the declaration, two levels down
+    assert bt.build(outer) is not first
+    res = bt.simulate(outer, 1.0, dt=0.5)
+    assert res["inner.mass.T"][-1] == pytest.approx(300.0 + 100.0 * math.exp(-0.4), rel=1e-5)

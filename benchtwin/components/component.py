@@ -137,7 +137,7 @@ class Component:
             name=name, parent=None, parameters={}, variables={}, discretes={}, ports={},
             exposed={}, children={},
             connections=[],  # list of lists of ports, as given to connect()
-            _events=[], _instreams={}, _balance_checked=False, _ready=True)
+            _events=[], _instreams={}, _balance_checked=False, _revision=0, _ready=True)
 
     # -- declarations -----------------------------------------------------
     def parameter(self, name, value, unit="1", min=-math.inf, max=math.inf, description=""):
@@ -228,8 +228,10 @@ class Component:
                 value.check_balance()
                 value.parent = self
                 self.children[name] = value
+                changed(self)
             elif isinstance(value, (Port, SignalPort)) and value.owner is not self:
                 self.exposed[name] = value
+                changed(self)
         object.__setattr__(self, name, value)
 
     def add(self, component):
@@ -279,6 +281,7 @@ class Component:
                 f"cannot connect two signal outputs: {outputs[0].path} and {outputs[1].path}",
                 hint="an input may be driven by one output only; connect an output to inputs")
         self.connections.append(ports)
+        changed(self)
 
     @gc_paused
     def check_balance(self):
@@ -297,6 +300,15 @@ class Component:
 
 #: what assigning to a component attribute registers: a subcomponent or an exposed port
 _PARTS = (Component, Port, SignalPort)
+
+
+def changed(component):
+    """Count a change of ``component`` (a part added, a connection, a parameter value) in it
+    and every component above it: a build cached on a system is made again when the
+    system's count has moved since (see ``benchtwin.solver.build``)."""
+    while component is not None:
+        component.__dict__["_revision"] = component.__dict__.get("_revision", 0) + 1
+        component = component.__dict__.get("parent")
 
 
 def component_at(system, path):

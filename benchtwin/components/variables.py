@@ -89,6 +89,20 @@ class Parameter(Declaration):
         self.max = max
         self.value = self.check(value)
 
+    @property
+    def value(self):
+        """The parameter's value, in ``unit``."""
+        return self._value
+
+    @value.setter
+    def value(self, value):
+        self._value = value
+        # a build cached on the system holds the old value: it is made again
+        owner = self.owner
+        if owner is not None and "_revision" in getattr(owner, "__dict__", {}):
+            from .component import changed  # late: component imports this module
+            changed(owner)
+
     def check(self, value):
         """Return ``value`` as float, or raise naming the parameter and range."""
         try:

@@ -55,6 +55,11 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
     tunable = tunable_paths(tunable)
     key = (bool(merge), bool(keep_potentials), None if tunable is None else frozenset(tunable))
     builds = system.__dict__.setdefault("_compiled", {})
+    revision = system.__dict__.get("_revision", 0)
+    if system.__dict__.get("_compiled_revision", revision) != revision:
+        # a part, a connection or a parameter value changed since these were built
+        builds.clear()
+    system.__dict__["_compiled_revision"] = revision
     cached = builds.get(key)
     if cached is None:
         # another tunable set of the same structure compiles the same StructuredDAE

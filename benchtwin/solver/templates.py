@@ -50,7 +50,7 @@ MAX_TEMPLATES = 4096
 _BOOKKEEPING = frozenset((
     "_ready", "name", "parent", "parameters", "variables", "discretes", "ports", "exposed",
     "children", "connections", "_events", "_instreams", "_balance_checked", "_equation_cache",
-    "_template"))
+    "_template", "_revision", "_compiled", "_compiled_revision"))
 
 
 class _Template:
