@@ -86,3 +86,47 @@ def test_a_change_deep_in_a_subsystem_reaches_the_root():
     assert bt.build(outer) is not first
     res = bt.simulate(outer, 1.0, dt=0.5)
     assert res["inner.mass.T"][-1] == pytest.approx(300.0 + 100.0 * math.exp(-0.4), rel=1e-5)
+
+
+class Falling(bt.Component):
+    """x' = -x from 1; ``event`` is called with the arguments given."""
+
+    def __init__(self, name, **event):
+        super().__init__(name)
+        self.x = self.variable("x", start=1.0)
+        self.y = self.variable("y")
+        self.mode = self.discrete("mode")
+        if event:
+            self.event(**{k: (v(self) if callable(v) else v) for k, v in event.items()})
+
+    def equations(self):
+        return [bt.der(self.x) == -self.x, self.y == 2 * self.x]
+
+
+@pytest.mark.parametrize("event, words", [
+    ({"condition": lambda c: c.x < 0.5}, "is a comparison"),          # never fired
+    ({"condition": lambda c: c.x - 0.5, "direction": "down"}, "direction must be"),
+    ({"condition": lambda c: c.x - 0.5, "reinit": {"x": 1.0}}, "reinit names 'x'"),
+    ({"condition": lambda c: c.x - 0.5, "update": lambda c: {c.x: 1.0}}, "not a discrete"),
+    ({"condition": "x - 0.5"}, "is not an expression"),
+])
+def test_an_event_that_could_never_work_is_refused_where_it_is_declared(event, words):
+    from benchtwin.errors import ModelDefinitionError
+    with pytest.raises(ModelDefinitionError, match=words):
+        Falling("f", **event)
+
+
+def test_an_event_that_reinitializes_an_algebraic_variable_names_it():
+    from benchtwin.errors import ModelDefinitionError
+    s = bt.Component("s")
+    s.f = Falling("f", condition=lambda c: c.x - 0.5, reinit=lambda c: {c.y: 0.0})
+    with pytest.raises(ModelDefinitionError, match=r"reinitializes f\.y, which is not a state"):
+        bt.build(s)
+
+
+def test_a_falling_crossing_written_as_a_difference_fires_once():
+    s = bt.Component("s")
+    s.f = Falling("f", condition=lambda c: c.x - 0.5, direction=-1,
+                  update=lambda c: {c.mode: 1.0})
+    res = bt.simulate(s, 2.0, dt=0.1)
+    assert res.stats["events"] == 1 and res["f.mode"][-1] == 1.0

@@ -92,12 +92,53 @@ class Event:
     """
 
     def __init__(self, condition, direction=0, update=None, reinit=None, label=None):
-        self.condition = ca.SX(condition)
+        where = f"event {label!r}" if label else "event"
+        try:
+            self.condition = ca.SX(condition)
+        except (NotImplementedError, TypeError):
+            raise ModelDefinitionError(
+                f"{where}: the condition {condition!r} is not an expression",
+                hint="give an expression whose sign change is the event, e.g. x - 0.5") from None
+        if not self.condition.is_scalar():
+            raise ModelDefinitionError(
+                f"{where}: the condition {condition} has {self.condition.numel()} entries",
+                hint="declare one event per condition")
+        if self.condition.op() in _TRUTH_OPS:
+            # a comparison is 0 or 1: it has no zero to cross, so the event never fires
+            raise ModelDefinitionError(
+                f"{where}: the condition {self.condition} is a comparison (0 or 1), which has "
+                "no zero crossing",
+                hint="give the difference whose sign changes, e.g. x - 0.5 for x < 0.5, with "
+                     "direction=-1 for a falling crossing")
+        if direction not in (-1, 0, 1):
+            raise ModelDefinitionError(
+                f"{where}: direction must be +1 (rising), -1 (falling) or 0 (both), "
+                f"got {direction!r}")
         self.direction = direction
-        self.update = dict(update or {})
-        self.reinit = dict(reinit or {})
+        self.update = _event_targets(update, (Discrete,), where, "update",
+                                     "a discrete variable (declared with discrete())")
+        self.reinit = _event_targets(reinit, (Variable,), where, "reinit",
+                                     "a variable (a state: one whose der() is taken)")
         self.label = label
         self.owner = None
+
+
+#: CasADi operations whose value is a truth value: no event condition
+_TRUTH_OPS = frozenset((ca.OP_LT, ca.OP_LE, ca.OP_EQ, ca.OP_NE, ca.OP_AND, ca.OP_OR,
+                        ca.OP_NOT))
+
+
+def _event_targets(targets, kinds, where, what, expected):
+    """``targets`` ({symbol: value}) checked: every key the symbol of ``expected``."""
+    out = {}
+    for key, value in dict(targets or {}).items():
+        decl = lookup(key) if isinstance(key, ca.SX) else None
+        if not isinstance(decl, kinds):
+            raise ModelDefinitionError(
+                f"{where}: {what} names {key!r}, which is not {expected}",
+                hint=f"key {what} by the symbol itself, e.g. {{self.x: 0.0}}")
+        out[key] = value
+    return out
 
 
 class Component:

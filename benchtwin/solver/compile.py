@@ -16,7 +16,7 @@ import numpy as np
 
 from ..components.gcpause import gc_paused
 from ..components.variables import time
-from ..errors import InputError, ParameterRangeError
+from ..errors import InputError, ModelDefinitionError, ParameterRangeError
 from .buffers import call_into_numpy
 from .like_terms import collect_like_terms
 from .sx import column as _vec
@@ -291,7 +291,16 @@ class CompiledSystem:
         xhash = {sym.element_hash(): k for k, sym in enumerate(s.x)} if s.events else {}
         for ev in s.events:
             pk = [phash[ca.SX(k).element_hash()] for k in ev.update]
-            xk = [xhash[ca.SX(k).element_hash()] for k in ev.reinit]
+            xk = [xhash.get(ca.SX(k).element_hash()) for k in ev.reinit]
+            if None in xk:
+                from .structure import describe_symbol  # only for the message
+                k = list(ev.reinit)[xk.index(None)]
+                raise ModelDefinitionError(
+                    f"{ev.origin}: the event {ev.label or ev.condition} reinitializes "
+                    f"{describe_symbol(ca.SX(k))}, which is not a state of the system "
+                    "(structure made it algebraic)",
+                    hint="reinit() sets states, variables whose der() is taken; set an "
+                         "algebraic variable through the equations, or a discrete one by update")
             f = ca.Function("update", ins, [_vec(list(ev.update.values())),
                                            _vec(list(ev.reinit.values()))], names, ["p_new", "x_new"])
             self.event_updates.append((pk, xk, f))
