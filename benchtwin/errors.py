@@ -92,6 +92,12 @@ class RebuildWarning(UserWarning):
     the result is valid; the warning says why the run took longer."""
 
 
+class InitialValueWarning(UserWarning):
+    """A variable's ``fixed`` asks what the build cannot give: ``fixed=True`` on a variable
+    that an equation determines (its start is only a guess), or ``fixed=False`` on a state
+    (its start is its initial value all the same: benchtwin has no initial equations)."""
+
+
 class InputError(BenchtwinError, ValueError):
     """Inputs or parameters given to a simulation are wrong."""
 

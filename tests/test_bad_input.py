@@ -130,3 +130,48 @@ def test_a_falling_crossing_written_as_a_difference_fires_once():
                   update=lambda c: {c.mode: 1.0})
     res = bt.simulate(s, 2.0, dt=0.1)
     assert res.stats["events"] == 1 and res["f.mode"][-1] == 1.0
+
+
+class FixedAsked(bt.Component):
+    def __init__(self, name, x_fixed=None, y_fixed=None):
+        super().__init__(name)
+        self.x = self.variable("x", start=1.0, fixed=x_fixed)
+        self.y = self.variable("y", start=5.0, fixed=y_fixed)
+
+    def equations(self):
+        return [bt.der(self.x) == -self.x, self.y == 2 * self.x]
+
+
+def test_a_fixed_start_the_build_cannot_honour_is_warned_of():
+    from benchtwin.errors import InitialValueWarning
+    s = bt.Component("s")
+    s.c = FixedAsked("c", y_fixed=True)
+    with pytest.warns(InitialValueWarning, match=r"determines c\.y: the start value is only"):
+        res = bt.simulate(s, 1.0, dt=0.5)
+    assert res["c.y"][0] == pytest.approx(2.0)  # the equation's value, not the start
+    s = bt.Component("s")
+    s.c = FixedAsked("c", x_fixed=False)
+    with pytest.warns(InitialValueWarning, match=r"fixed=False on the state\(s\) c\.x"):
+        res = bt.simulate(s, 1.0, dt=0.5)
+    assert res["c.x"][0] == 1.0
+
+
+def test_names_that_would_read_as_paths_or_replace_parts_are_refused():
+    from benchtwin.errors import ModelDefinitionError
+
+    class Dotted(bt.Component):
+        def __init__(self, name, var):
+            super().__init__(name)
+            self.port = self.port("port", bt.THERMAL)
+            self.v = self.variable(var)
+
+    with pytest.raises(ModelDefinitionError, match="'port.T' is not a valid name"):
+        Dotted("d", "port.T")
+    with pytest.raises(ModelDefinitionError, match="'1st' is not a valid name"):
+        Dotted("d", "1st")
+    s = rc()
+    with pytest.raises(ModelDefinitionError, match="named 'mass' is placed already"):
+        s.mass = HeatCapacitor("mass", C=1.0)
+    with pytest.raises(ModelDefinitionError, match="under the name 'mass'"):
+        s.mass2 = s.mass
+    assert set(s.children) == {"mass", "wall", "ambient"}

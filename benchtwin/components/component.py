@@ -251,6 +251,11 @@ class Component:
         object.__setattr__(self, name, decl.sym)
 
     def _check_free(self, name):
+        if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
+            # a dot would pass for a path ("port.T" read as the port's temperature)
+            raise ModelDefinitionError(f"{self.label}: {name!r} is not a valid name",
+                                       hint="use letters, digits and underscores, not "
+                                            "starting with a digit")
         if name in self.parameters or name in self.variables or name in self.ports \
                 or name in self.children or name in self.discretes:
             raise ModelDefinitionError(f"{self.label}: '{name}' is declared twice",
@@ -264,6 +269,23 @@ class Component:
                     raise ModelDefinitionError(
                         f"{value.label} is already part of {value.parent.label}",
                         hint="create a new instance for each place it is used")
+                if value.parent is self and value.name != name:
+                    raise ModelDefinitionError(
+                        f"{self.label}: {value.label} is placed once already, under the "
+                        f"name {value.name!r}; it cannot also be {name!r}",
+                        hint="create a new instance for each place it is used")
+                held = self.children.get(name)
+                if held is not None and held is not value:
+                    # the first would drop out with its connections
+                    raise ModelDefinitionError(
+                        f"{self.label}: a subcomponent named {name!r} is placed already",
+                        hint="give each subcomponent its own name")
+                if name in self.parameters or name in self.variables \
+                        or name in self.ports or name in self.discretes:
+                    raise ModelDefinitionError(
+                        f"{self.label}: {name!r} is a declared parameter, variable or port; "
+                        "a subcomponent cannot take its name",
+                        hint="give the subcomponent another name")
                 if value.name != name:
                     value.name = name  # the attribute name is the instance name
                 value.check_balance()

@@ -131,7 +131,11 @@ class Variable(Declaration):
         Typical magnitude, used to scale tolerances and Newton steps.
     fixed : bool or None
         Whether ``start`` is an initial condition. None: fixed for states,
-        a guess for algebraics.
+        a guess for algebraics. Where index reduction chooses the states, True
+        asks to keep this variable one and False offers it first as a dummy.
+        A start can only be held where the variable is a state: ``fixed=True``
+        on a variable an equation determines, and ``fixed=False`` on one that
+        stays a state, warn (:class:`~benchtwin.errors.InitialValueWarning`).
     """
 
     kind = "variable"

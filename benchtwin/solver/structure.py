@@ -20,13 +20,14 @@ The passes, in order:
 """
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
 from ..components.variables import DerivativeOf, declares_potential, derivative_symbol, lookup
-from ..errors import StructuralError
+from ..errors import InitialValueWarning, StructuralError
 from .alias import find_aliases
 from ..components.gcpause import gc_paused
 from .blt import Block, blt
@@ -447,6 +448,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         if isinstance(d, DerivativeOf):
             z_nom[k] = max(abs(d.nominal), 1e-12)
     stats.update(states=len(x), algebraic=len(z), dummy_derivatives=len(dummies))
+    _warn_unheld_fixed(flat, x, aliases)
     lap("outputs_and_starts")
     stats["seconds"] = lap.seconds
 
@@ -655,6 +657,33 @@ def _torn(blocks, rows, res, unknowns, param_h, pivots):
         for j in order:
             if j not in torn:
                 yield _Pair(pairs[j][0], j, pairs[j][1])
+
+
+def _warn_unheld_fixed(flat, x, aliases):
+    """Warn (:class:`InitialValueWarning`) of the variables whose ``fixed`` the build does
+    not honour: ``fixed=True`` on one that is no state (nor an alias of one), whose start
+    is then only a guess, and ``fixed=False`` on a state."""
+    asked = [v for v in flat.declared_variables() if v.fixed is not None]
+    if not asked:
+        return
+    state_h = {s.element_hash() for s in x}
+
+    def is_state(v):
+        canon = aliases.get(v.h)
+        return v.h in state_h or (canon is not None
+                                  and ca.SX(canon[0]).element_hash() in state_h)
+
+    guesses = [v for v in asked if v.fixed is True and not is_state(v)]
+    held = [v for v in asked if v.fixed is False and is_state(v)]
+    for found, says in ((guesses, "fixed=True, but an equation determines {}: the start "
+                                  "value is only a guess"),
+                        (held, "fixed=False on the state(s) {}: the start value is the "
+                               "initial value all the same (benchtwin has no initial "
+                               "equations to determine it otherwise)")):
+        if found:
+            names = ", ".join(v.path or v.name for v in found[:8]) + \
+                (" ..." if len(found) > 8 else "")
+            warnings.warn(says.format(names), InitialValueWarning, stacklevel=3)
 
 
 def _scalar_solutions(blocks, rows, res_vec, unknowns, param_h, unknown_vec):
