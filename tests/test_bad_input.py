@@ -175,3 +175,28 @@ def test_names_that_would_read_as_paths_or_replace_parts_are_refused():
     with pytest.raises(ModelDefinitionError, match="under the name 'mass'"):
         s.mass2 = s.mass
     assert set(s.children) == {"mass", "wall", "ambient"}
+
+
+def test_equations_with_symbols_the_system_does_not_declare_name_them():
+    import casadi as ca
+
+    from benchtwin.errors import ModelDefinitionError
+    q = ca.SX.sym("q")
+    stray = HeatCapacitor("stray", C=5.0)
+
+    class Uses(bt.Component):
+        def __init__(self, name, extra):
+            super().__init__(name)
+            self.x = self.variable("x", start=1.0)
+            self.extra = extra
+
+        def equations(self):
+            return [bt.der(self.x) == -self.x + self.extra]
+
+    for extra, words in ((q, r"q \(declared by no component\)"),
+                         (stray.T, r"stray\.T \(declared by 'stray', which is not part")):
+        s = bt.Component("s")
+        s.u = Uses("u", extra)
+        with pytest.raises(ModelDefinitionError, match=words) as info:
+            bt.build(s)
+        assert "used in: u: 0 = " in str(info.value)  # the equation, with its component

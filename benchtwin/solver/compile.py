@@ -202,6 +202,28 @@ MERGE_AFTER_EVALUATION = False
 COLLECT_LIKE_TERMS = True
 
 
+def _free_symbols_error(sdae, known):
+    """The :class:`ModelDefinitionError` for equations that use symbols the system does not
+    declare: which symbols, whose they are, and which equations use them."""
+    from ..components.variables import lookup
+    known_h = {e.element_hash() for v in known for e in ca.vertsplit(ca.vec(v))}
+    free = [e for e in ca.symvar(ca.vertcat(*sdae.ode, *sdae.alg))
+            if e.element_hash() not in known_h]
+    users = [e.describe() for e in sdae.flat.equations
+             if any(ca.depends_on(e.residual, f) for f in free)][:4]
+    owned = []
+    for f in free[:6]:
+        decl = lookup(f)
+        owner = getattr(decl, "owner", None)
+        owned.append(f"{f} (declared by {owner.label!r}, which is not part of this system)"
+                     if owner is not None else f"{f} (declared by no component)")
+    return ModelDefinitionError(
+        "equations use symbols this system does not declare: " + ", ".join(owned)
+        + ("; used in: " + "; ".join(users) if users else ""),
+        hint="write equations with the component's own declarations (self.variable(...)) "
+             "or ports connected to it, not casadi.SX.sym or another system's symbols")
+
+
 def _stage_seconds(sdae):
     """``{"flatten": s, "structure": s}`` of ``sdae``, as far as it recorded them."""
     out = {}
@@ -275,7 +297,13 @@ class CompiledSystem:
         t = time
         ins = [self.x, self.z, self.p, self.u, t]
         names = ["x", "z", "p", "u", "t"]
-        self.dae = ca.Function("dae", ins, [_vec(s.ode), _vec(s.alg)], names, ["ode", "alg"])
+        try:
+            self.dae = ca.Function("dae", ins, [_vec(s.ode), _vec(s.alg)], names,
+                                   ["ode", "alg"])
+        except RuntimeError as exc:
+            if "free" not in str(exc):
+                raise
+            raise _free_symbols_error(sdae, ins) from None
         self.output_paths = list(s.outputs)
         y = s.output_vector if getattr(s, "output_vector", None) is not None \
             and s.output_vector.numel() == len(s.outputs) else _vec(list(s.outputs.values()))
