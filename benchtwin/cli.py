@@ -11,12 +11,15 @@
 EXAMPLE is a bundled example name (``thermal_rc``) or the path of a ``.py``
 file that follows the example convention (``benchtwin/examples/__init__.py``).
 A benchtwin error is printed as its message (which names the culprit and a
-fix) and exits with status 2; anything unexpected exits with status 1 and a
-one-line message (``--traceback`` shows the whole story).
+fix) and exits with status 2, as do an exception raised by the example's own
+code (named by its file and line) and a file that cannot be read or written;
+anything unexpected exits with status 1 and a one-line message
+(``--traceback`` shows the whole story).
 """
 
 import argparse
 import inspect
+import math
 import os
 import sys
 
@@ -45,6 +48,13 @@ def main(argv=None):
         # the reader went away (`benchtwin check X | head`): stop quietly, like other tools
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:
+        # the backstop of _check_output: a file the checks could not foresee (permissions,
+        # a full disk, a file read by a library) is the user's to fix, not a bug
+        if args.traceback:
+            raise
+        print(f"benchtwin {args.command}: {_os_message(exc, args)}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"benchtwin {args.command}: interrupted", file=sys.stderr)
         return 130
@@ -60,6 +70,58 @@ def main(argv=None):
 def _message(exc):
     # str() of a KeyError subclass is the repr of its message; show the text itself
     return str(exc.args[0]) if len(exc.args) == 1 else str(exc)
+
+
+def _os_message(exc, args):
+    """``cannot write PATH: reason`` (or read) and a fix line for an OSError."""
+    reason = exc.strerror or str(exc)
+    if exc.filename is None:  # e.g. pandas: "Cannot save file into a non-existent directory"
+        return f"cannot read or write a file: {reason}\n  fix: check the paths given"
+    path = os.fsdecode(exc.filename)
+    outputs = {os.path.abspath(p) for p in getattr(args, "outputs", ())}
+    if os.path.abspath(path) in outputs:
+        return (f"cannot write {path}: {reason}\n"
+                "  fix: give a path in a directory you can write to")
+    return f"cannot read {path}: {reason}\n  fix: check the path and its permissions"
+
+
+def _check_output(args, option, path, suffix, *, plot=False, make_dirs=False):
+    """Refuse output ``path`` of ``option`` before any work is done.
+
+    It must not be a directory; its directory must exist (``make_dirs``: missing
+    ones are created later, so only a file standing in the way is refused); for a
+    ``plot``, matplotlib must write its extension. ``suffix`` is the usual
+    extension, for the hint. The path is recorded in ``args.outputs``, for main()
+    to tell "cannot write" from "cannot read".
+    """
+    vars(args).setdefault("outputs", []).append(path)
+    if os.path.isdir(path):
+        raise InputError(f"{option} {path}: is a directory, not a file",
+                         hint=f"name a file in it, e.g. {option} "
+                              f"{os.path.join(path, 'out' + suffix)}")
+    directory = os.path.dirname(path)
+    if make_dirs:
+        # the nearest existing ancestor must be a directory, or makedirs fails late
+        while directory and not os.path.exists(directory):
+            directory = os.path.dirname(directory)
+    if directory and os.path.exists(directory) and not os.path.isdir(directory):
+        raise InputError(f"{option} {path}: {directory} is a file, not a directory",
+                         hint="give a path in a directory")
+    if directory and not os.path.isdir(directory):
+        raise InputError(f"{option} {path}: directory {directory} does not exist",
+                         hint="create the directory first, or give a path in an existing one")
+    if plot:
+        from matplotlib.figure import Figure
+        formats = Figure().canvas.get_supported_filetypes()
+        ext = os.path.splitext(path)[1][1:].lower()
+        if ext not in formats:
+            # no extension: matplotlib would append one, writing another file than named
+            what = f"cannot write .{ext} files" if ext else "needs a file extension"
+            raise InputError(f"{option} {path}: matplotlib {what}",
+                             hint=f"end the file name with {suffix}, or another extension "
+                                  "matplotlib writes: "
+                                  + ", ".join("." + e for e in sorted(formats)
+                                              if "." + e != suffix))
 
 
 def build_parser():
@@ -128,19 +190,28 @@ def build_parser():
 # -- simulate ---------------------------------------------------------------------
 def cmd_simulate(args):
     from .io.examples import example_name, load_example
-    module = load_example(args.example)
+    from .solver.results import Result
     name = example_name(args.example)
     csv_path = args.csv or f"{name}.csv"
     png_path = args.plot or f"{name}.png"
+    # every refusal that needs no simulation comes before it
+    if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
+        raise InputError(f"--t-end must be a positive finite number of seconds, got {args.t_end}",
+                         hint="give the horizon in seconds, e.g. --t-end 10")
+    module = load_example(args.example)  # first: a bad EXAMPLE makes no sense of the defaults
+    _check_output(args, "--csv", csv_path, ".csv")
+    _check_output(args, "--plot", png_path, ".png", plot=True)
     kw = {}
     if args.t_end is not None:
-        if not args.t_end > 0:
-            raise InputError(f"--t-end must be positive, got {args.t_end}")
         if not _accepts(module.run, "t_end"):
             raise InputError(f"example {name!r}: run() takes no t_end, so --t-end cannot be used",
                              hint="give the example's run() a t_end keyword, or drop --t-end")
         kw["t_end"] = args.t_end
-    res = module.run(**kw)
+    res = _call_example(module, args.example, "run", **kw)
+    if not isinstance(res, Result):
+        raise InputError(f"example {args.example!r}: run() returned {type(res).__name__}, "
+                         "not a Result",
+                         hint="run() returns the Result of benchtwin.simulate(...)")
     df = module.table(res) if callable(getattr(module, "table", None)) else \
         res.to_dataframe().reset_index()
     df.to_csv(csv_path, index=False)
@@ -157,6 +228,31 @@ def cmd_simulate(args):
         print(f"simulated {res.t[0]:g} to {res.t[-1]:g} s in {wall:.3g} s wall time "
               f"({len(res.t)} output points, {res.stats.get('events', 0)} events)")
     return 0
+
+
+def _call_example(module, spec, func, **kw):
+    """``module.func(**kw)`` of example ``spec``; an exception that is not a benchtwin
+    error becomes an InputError naming the example's line it came through."""
+    try:
+        return getattr(module, func)(**kw)
+    except BenchtwinError:
+        raise  # it names the component, variable or file at fault already
+    except Exception as exc:  # KeyboardInterrupt is not an Exception: it still stops
+        from .io.examples import line_in_file
+        path = getattr(module, "__file__", None)
+        line = line_in_file(exc, path) if path else None
+        where = f" at {_shown_path(path)}:{line}" if line is not None else ""
+        text = (_message(exc).strip().splitlines() or [""])[0]  # one line, as the standard
+        raise InputError(f"example {spec!r}: {func}() raised {type(exc).__name__}{where}"
+                         + (f": {text}" if text else ""),
+                         hint=f"fix the example's {func}(); --traceback shows the whole "
+                              "traceback") from exc
+
+
+def _shown_path(path):
+    # relative to the working directory when inside it: the path as the user would type it
+    rel = os.path.relpath(path)
+    return path if rel.startswith(os.pardir) else rel
 
 
 def _accepts(func, name):
@@ -178,13 +274,14 @@ def _default_plot(res, path):
 
 
 # -- check ------------------------------------------------------------------------
-def _structured(spec):
-    """(name, CompiledSystem) of an example: built, flattened, analysed, compiled."""
+def _structured(spec, module=None):
+    """(name, CompiledSystem) of an example: built, flattened, analysed, compiled;
+    ``module``: the example, if loaded already."""
     from . import build
     from .components import Component
     from .io.examples import example_name, load_example
-    module = load_example(spec)
-    system = module.build()
+    module = module if module is not None else load_example(spec)
+    system = _call_example(module, spec, "build")
     if not isinstance(system, Component):
         raise InputError(f"example {spec!r}: build() returned {type(system).__name__}, "
                          "not a Component", hint="build() returns the system to simulate")
@@ -283,9 +380,14 @@ def _report_lines(report):
 
 # -- graph ------------------------------------------------------------------------
 def cmd_graph(args):
-    name, csys = _structured(args.example)
+    from .io.examples import example_name, load_example
+    module = load_example(args.example)
+    ext = GRAPH_EXT[args.format]
+    out = args.output or f"{example_name(args.example)}.{ext}"
+    if out != "-":
+        _check_output(args, "--output", out, f".{ext}")  # before the build, the slow part
+    _name, csys = _structured(args.example, module)
     sdae = csys.sdae
-    out = args.output or f"{name}.{GRAPH_EXT[args.format]}"
     if args.format in ("latex", "markdown"):
         from .io.latex import latex_document, markdown_document
         text = latex_document(sdae) if args.format == "latex" else markdown_document(sdae)
@@ -317,10 +419,13 @@ def _write_text(path, text):
 def cmd_steady(args):
     if not os.path.isfile(args.inp):
         from .errors import DataFileError
-        raise DataFileError("no such network file", path=args.inp,
-                            hint="give the path of an EPANET .inp file")
-    from .io.epanet import steady_json  # lazy: wntr and the EPANET reader load only here
+        what = "is a directory, not a network file" if os.path.isdir(args.inp) \
+            else "no such network file"
+        raise DataFileError(what, path=args.inp, hint="give the path of an EPANET .inp file")
     out = args.json or os.path.splitext(os.path.basename(args.inp))[0] + ".json"
+    # steady_json creates missing directories of the output
+    _check_output(args, "--json", out, ".json", make_dirs=True)
+    from .io.epanet import steady_json  # lazy: wntr and the EPANET reader load only here
     steady_json(args.inp, out)
     print(f"wrote {out}")
     return 0
@@ -336,6 +441,9 @@ def cmd_discover(args):
         mapping[col.strip()] = var.strip()
     stem = os.path.splitext(os.path.basename(args.data))[0]
     json_path = args.json or f"{stem}_report.json"
+    _check_output(args, "--json", json_path, ".json")
+    if args.plot:
+        _check_output(args, "--plot", args.plot, ".png", plot=True)
     from .discovery import discover_cli  # lazy: calibration machinery loads only here
     discover_cli(args.system, args.data, json_path, args.plot, mapping)
     print(f"wrote {json_path}" + (f" and {args.plot}" if args.plot else ""))

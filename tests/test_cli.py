@@ -184,7 +184,10 @@ def test_model_error_exits_2_with_its_message(tmp_path):
 
 
 def test_unexpected_error_exits_1_on_one_line(tmp_path):
-    path = _write_example(tmp_path, run_body="return 1 / 0")
+    # a failure in run() or build() is the example's (tests/test_cli_errors.py); one in
+    # a step the command takes after them stands for a bug: status 1, one line
+    path = _write_example(tmp_path)
+    path.write_text(path.read_text() + "\n\ndef table(res):\n    return 1 / 0\n")
     out = bt("simulate", str(path), cwd=tmp_path)
     assert out.returncode == 1
     assert "ZeroDivisionError" in out.stderr and "Traceback" not in out.stderr

@@ -12,7 +12,7 @@ import os
 import pkgutil
 import sys
 
-from ..errors import DataFileError, InputError
+from ..errors import BenchtwinError, DataFileError, InputError
 
 #: what every example must define
 REQUIRED = ("build", "run")
@@ -64,7 +64,8 @@ def load_example(spec):
         No bundled example of that name (the message lists them), or the
         module lacks ``build``/``run``.
     DataFileError
-        The file does not exist or cannot be imported (names file and line).
+        The file does not exist, is a directory, or cannot be imported or
+        raises when imported (names file and line).
     """
     if _is_path(spec):
         module = _load_file(spec)
@@ -101,11 +102,16 @@ def _unknown(name):
     close = difflib.get_close_matches(name, names, n=3)
     hint = (f"did you mean {' or '.join(close)}? " if close else "") + \
         "give a bundled name or the path of a .py file that follows the example convention"
+    if os.path.isdir(name):  # `benchtwin check models`: a directory, not a name
+        hint = f"{name} is a directory: give the path of an example .py file in it"
     return InputError(f"no example named {name!r}; bundled examples: {', '.join(names)}",
                       hint=hint)
 
 
 def _load_file(path):
+    if os.path.isdir(path):
+        raise DataFileError("is a directory, not an example file", path=path,
+                            hint="give the path of the example's .py file")
     if not os.path.isfile(path):
         stem = example_name(path)
         hint = (f"the bundled example is given by name: {stem}" if stem in bundled_examples()
@@ -119,6 +125,9 @@ def _load_file(path):
     sys.modules[modname] = module  # dataclasses and pickling look the module up
     try:
         spec.loader.exec_module(module)
+    except BenchtwinError:
+        del sys.modules[modname]
+        raise  # a model error at import already names its culprit
     except SyntaxError as exc:
         del sys.modules[modname]
         raise DataFileError(f"syntax error: {exc.msg}", path=path, line=exc.lineno,
@@ -126,5 +135,28 @@ def _load_file(path):
     except ImportError as exc:
         del sys.modules[modname]
         raise DataFileError(f"cannot import the example: {exc}", path=path,
+                            line=line_in_file(exc, path),
                             hint="install what it imports, or fix the import") from None
+    except Exception as exc:  # KeyboardInterrupt and SystemExit are not caught
+        del sys.modules[modname]
+        # `from exc`: --traceback still shows where inside the file it failed
+        raise DataFileError(f"importing the example raised {type(exc).__name__}: {exc}",
+                            path=path, line=line_in_file(exc, path),
+                            hint="fix the example file at that line") from exc
     return module
+
+
+def line_in_file(exc, path):
+    """Line of the deepest frame of ``exc``'s traceback that runs in file ``path``, or None.
+
+    The deepest such frame is the example's own line nearest the failure: the
+    raise itself, or the call into library code that failed.
+    """
+    target = os.path.realpath(path)
+    line = None
+    tb = exc.__traceback__
+    while tb is not None:
+        if os.path.realpath(tb.tb_frame.f_code.co_filename) == target:
+            line = tb.tb_lineno
+        tb = tb.tb_next
+    return line
