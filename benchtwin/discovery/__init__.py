@@ -18,6 +18,9 @@ intervals, identifiability), :mod:`.residuals` (noise, whiteness, windows),
 :mod:`.report` (REPORT.json and plots).
 """
 
+import os
+import warnings
+
 from .catalogue import all_effects, catalogue
 from .data import Measurement, read_measurement
 
@@ -37,6 +40,7 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     data : str or pandas.DataFrame
         Measured data: a ``time_s`` column, the system's input columns and
         measured columns (matched to model variables; see :mod:`.subject`).
+        Other columns are left out, with a warning naming them.
     mapping : dict column -> variable, optional
         Explicit column mapping (``"flow_m3_s": "pump.V_flow"``, or
         ``"variable*gain"``).
@@ -61,17 +65,28 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     from ..io.examples import example_name, load_example
     from .data import header
     from .report import build_report
-    from .subject import make_subject
+    from .subject import known_columns, make_subject
     from .systems import profile_for
     from .workflow import Workflow
     if isinstance(system, str):
         module, name = load_example(system), example_name(system)
     else:
         module, name = system, getattr(system, "__name__", "system").rsplit(".", 1)[-1]
+    path = os.fspath(data) if isinstance(data, (str, os.PathLike)) else None
     columns = header(data)
     prof = profile if profile is not None else profile_for(name, module)
-    sample = _first_rows(data, 200)
-    subject = make_subject(module, name, columns, mapping, prof, sample)
+    # the columns the probe simulation of make_subject reads are checked first, in the
+    # whole file: a bad cell is reported by read_measurement (file, line, column)
+    time_column, ins, outs = known_columns(module, name, columns, mapping, prof, path)
+    checked = read_measurement(data, ins, outs, time_column)
+    sample = {time_column: checked.t[:200], **{c: v[:200] for c, v in checked.inputs.items()}}
+    subject = make_subject(module, name, columns, mapping, prof, sample, path)
+    if subject.unused:
+        these = "columns" if len(subject.unused) > 1 else "column"
+        warnings.warn(f"{path or 'the data'}: {these} {', '.join(subject.unused)} "
+                      f"{'match' if len(subject.unused) > 1 else 'matches'} no input or "
+                      f"variable of {name}, not used (map one with "
+                      f"--map COLUMN=component.variable)", stacklevel=2)
     meas = read_measurement(data, subject.input_columns, subject.output_columns,
                             subject.time_column)
     result = Workflow(subject, meas, holdout=holdout, verbose=verbose, **kw).run()
@@ -103,13 +118,3 @@ def discover_cli(system, data_path, json_path, plot_path, mapping=None):
     if plot_path:
         write_plot(result, plot_path)
     return result.report
-
-
-def _first_rows(data, n):
-    import pandas as pd
-    try:
-        frame = data if isinstance(data, pd.DataFrame) else pd.read_csv(data, nrows=n)
-        frame = frame.apply(pd.to_numeric, errors="coerce")
-        return {str(c).strip(): frame[c].to_numpy(dtype=float)[:n] for c in frame.columns}
-    except Exception:  # noqa: BLE001 -- a bad file is reported properly by read_measurement
-        return None

@@ -3,11 +3,12 @@
 Every check names the file, the column and the line of the file (the header
 is line 1, so data row ``k`` counted from 0 is line ``k + 2``), and says how
 to fix it: a missing column, a value that is not a number, a missing value,
-time that does not increase, and values whose magnitude cannot be right for
-the unit the column's suffix declares (``_K`` holding degrees Celsius,
-``_rad_s`` holding rpm...).
+time that does not increase, a column name given twice in the header, and
+values whose magnitude cannot be right for the unit the column's suffix
+declares (``_K`` holding degrees Celsius, ``_rad_s`` holding rpm...).
 """
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,9 +98,9 @@ def read_measurement(path, inputs, outputs, time_column="time_s", check_units=Tr
     Raises
     ------
     DataFileError
-        Missing file or column, a value that is not a finite number, time not
-        strictly increasing, a magnitude that cannot be right for the unit;
-        the message names file, column and line.
+        Missing file or column, a column name given twice, a value that is not
+        a finite number, time not strictly increasing, a magnitude that cannot
+        be right for the unit; the message names file, column and line.
     """
     import pandas as pd
     if isinstance(path, pd.DataFrame):
@@ -107,6 +108,7 @@ def read_measurement(path, inputs, outputs, time_column="time_s", check_units=Tr
     else:
         frame = _read(path)
     frame.columns = [str(c).strip() for c in frame.columns]
+    _check_unique(list(frame.columns), path)
     wanted = [time_column] + list(inputs) + list(outputs)
     missing = [c for c in wanted if c not in frame.columns]
     if missing:
@@ -133,22 +135,46 @@ def read_measurement(path, inputs, outputs, time_column="time_s", check_units=Tr
 
 
 def header(path):
-    """Column names of a CSV file (or DataFrame), read without the data."""
+    """Column names of a CSV file (or DataFrame), read without the data.
+
+    Raises DataFileError for a name given twice (pandas would rename the second
+    ``name.1``, and the two would be taken for different signals).
+    """
     import pandas as pd
     if isinstance(path, pd.DataFrame):
-        return [str(c).strip() for c in path.columns]
+        names = [str(c).strip() for c in path.columns]
+        _check_unique(names, "<DataFrame>")
+        return names
     return [str(c).strip() for c in _read(path, nrows=0).columns]
 
 
 def _read(path, nrows=None):
     import pandas as pd
     try:
-        return pd.read_csv(path, dtype=str, skipinitialspace=True, nrows=nrows)
+        frame = pd.read_csv(path, dtype=str, skipinitialspace=True, nrows=nrows)
+        if isinstance(path, (str, os.PathLike)):
+            # the header as written: pandas renames a repeated name 'x' to 'x.1'
+            raw = pd.read_csv(path, dtype=str, skipinitialspace=True, header=None, nrows=1)
+            _check_unique(["" if pd.isna(c) else str(c).strip() for c in raw.iloc[0]],
+                          str(path))
+        return frame
     except FileNotFoundError:
         raise DataFileError("no such data file", path=str(path), hint="check the path") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise DataFileError(f"not a readable CSV file: {exc}", path=str(path),
                             hint="give a comma-separated file with one header row") from None
+
+
+def _check_unique(names, path):
+    """A column name given twice in the header (empty names aside) raises, naming it."""
+    seen = {}
+    for k, name in enumerate(names):
+        if name in seen and name:
+            raise DataFileError(
+                f"columns {seen[name] + 1} and {k + 1} are both named {name!r} "
+                f"(header has: {', '.join(names)})", path=path, line=1,
+                hint="rename or remove one of them: each column is one signal")
+        seen.setdefault(name, k)
 
 
 def _numbers(series, column, path):

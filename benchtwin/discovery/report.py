@@ -48,7 +48,8 @@ def build_report(d):
         "abstained": list(d.abstained),
         "mapping": {"inputs": {ch.column: ch.path for ch in d.subject.inputs},
                     "outputs": {ch.column: (ch.path if ch.gain == 1 else f"{ch.path}*{ch.gain:g}")
-                                for ch in d.subject.outputs}},
+                                for ch in d.subject.outputs},
+                    "unused": list(getattr(d.subject, "unused", []))},
         "samples": {"total": int(len(cal)), "calibration": int(cal.sum()),
                     "heldout": int((~cal).sum())},
         "seconds": d.seconds,

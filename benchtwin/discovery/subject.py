@@ -15,6 +15,9 @@ Where the columns come from, in order:
    every sample, gain 1 preferred);
 3. a column named like an input or variable, with or without its unit suffix.
 
+Columns that match nothing are accepted and left out (``Subject.unused``;
+:func:`~benchtwin.discovery.discover` warns about them).
+
 Bundled examples also carry a discovery profile (:mod:`.systems`): the
 uncertain parameters and the effects that make sense for them. A user file
 may define ``DISCOVERY = {"uncertain": [...], "effects": [...]}``.
@@ -24,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import DataFileError, InputError
 from .model import Channel
 
 UNIT_SUFFIXES = ("_K", "_W", "_rpm", "_kg_s", "_m3_s", "_rad_s", "_Pa", "_s", "_m", "_N_m")
@@ -47,6 +50,8 @@ class Subject:
         Catalogue effects to try (None: every effect that attaches).
     options : dict
         Build options of the nominal model.
+    unused : list of str
+        Columns of the data matched to nothing (ignored).
     """
 
     name: str
@@ -57,6 +62,7 @@ class Subject:
     effects: list = None
     options: dict = field(default_factory=dict)
     time_column: str = "time_s"
+    unused: list = field(default_factory=list)
     _nominal: object = None
 
     def build(self, options=None):
@@ -105,7 +111,7 @@ def parse_mapping(mapping):
     return out
 
 
-def make_subject(module, name, columns, mapping=None, profile=None, sample=None):
+def make_subject(module, name, columns, mapping=None, profile=None, sample=None, path=None):
     """Map the CSV ``columns`` onto ``module``'s system.
 
     Parameters
@@ -115,37 +121,89 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None)
     columns : list of str
         Header of the data file.
     sample : dict column -> ndarray, optional
-        The first rows of the data: their inputs drive the probe simulation
-        that matches ``table(res)`` columns to variables.
+        The first rows of the data, checked (:func:`~.data.read_measurement`):
+        their inputs drive the probe simulation that matches ``table(res)``
+        columns to variables.
     mapping : dict column -> "path" or "path*gain", optional
     profile : dict, optional
         ``uncertain`` (list of Free), ``effects`` (ids), ``options``.
+    path : str, optional
+        The data file, for messages.
 
     Returns
     -------
     Subject
+
+    Raises
+    ------
+    DataFileError
+        No time column.
+    InputError
+        A ``--map`` column the data lacks, an input no column holds, no column
+        matched to a variable; the message names the file and its header.
     """
-    from .. import build as compile_system
     profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
+    time_column, csys, inputs, outputs = _map_columns(module, name, columns, mapping, profile,
+                                                      path)
+    used = {ch.column for ch in inputs + outputs}
+    rest = [c for c in columns if c not in used and c != time_column]
+    if rest and callable(getattr(module, "table", None)):
+        outputs += _outputs_from_table(module, csys, inputs, rest, sample, time_column)
+    if not outputs:
+        what = (f"none of the columns {', '.join(rest)} could be matched to a variable of {name}"
+                if rest else f"the data has no measured column for {name}, only time and inputs")
+        raise InputError(f"{_where(path)}{what}; the header has: {', '.join(columns)}",
+                         hint="map measured columns with --map COLUMN=component.variable")
+    used |= {ch.column for ch in outputs}
+    unused = [c for c in columns if c not in used and c != time_column]
+    return Subject(name, module, inputs, outputs, list(profile.get("uncertain", [])),
+                   profile.get("effects"), dict(profile.get("options", {})), time_column,
+                   unused)
+
+
+def known_columns(module, name, columns, mapping=None, profile=None, path=None):
+    """The columns :func:`make_subject` maps without a simulation: time, inputs, outputs.
+
+    Outputs matched by name or by ``mapping``; those matched through ``table(res)``
+    need the probe simulation. :func:`~benchtwin.discovery.discover` checks these
+    columns in the whole file before make_subject simulates on their first rows.
+    Raises what make_subject raises for a missing time or input column.
+
+    Returns
+    -------
+    time_column : str
+    inputs, outputs : list of str
+    """
+    profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
+    time_column, _, inputs, outputs = _map_columns(module, name, columns, mapping, profile,
+                                                   path)
+    return time_column, [ch.column for ch in inputs], [ch.column for ch in outputs]
+
+
+def _map_columns(module, name, columns, mapping, profile, path):
+    """Time column, compiled system, input channels and outputs mapped or named alike."""
+    from .. import build as compile_system
     time_column = profile.get("time_column", "time_s")
     if time_column not in columns:
-        raise InputError(f"the data has no time column {time_column!r}",
-                         hint="name the time column time_s (seconds)")
+        raise DataFileError(f"the data has no time column {time_column!r}; "
+                            f"the header has: {', '.join(columns)}", path=path, line=1,
+                            hint="name the time column time_s (seconds), in a comma-separated "
+                                 "file")
     system = module.build(**profile.get("options", {}))
     csys = compile_system(system)
     u_paths = list(csys.info.u_paths)
     given = parse_mapping(mapping)
     inputs, outputs = [], []
-    for col, (path, gain) in given.items():
+    for col, (var, gain) in given.items():
         if col not in columns:
-            raise InputError(f"--map names column {col!r}, which the data file lacks; "
-                             f"its columns: {', '.join(columns)}")
-        (inputs if path in u_paths else outputs).append(Channel(col, path, gain))
+            raise InputError(f"{_where(path)}--map names column {col!r}, which the data file "
+                             f"lacks; the header has: {', '.join(columns)}")
+        (inputs if var in u_paths else outputs).append(Channel(col, var, gain))
     mapped = set(given)
     # inputs declared by the example (input path -> column)
-    for path, col in (getattr(module, "INPUTS", None) or {}).items():
-        if col in columns and col not in mapped and path in u_paths:
-            inputs.append(Channel(col, path, 1.0))
+    for var, col in (getattr(module, "INPUTS", None) or {}).items():
+        if col in columns and col not in mapped and var in u_paths:
+            inputs.append(Channel(col, var, 1.0))
             mapped.add(col)
     for col in columns:
         if col in mapped or col == time_column:
@@ -156,19 +214,16 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None)
             mapped.add(col)
     missing = [u for u in u_paths if u not in {ch.path for ch in inputs}]
     if missing and len(columns) > 1:
-        raise InputError(f"no data column holds input {missing[0]!r} of {name}",
+        raise InputError(f"{_where(path)}no data column holds input {missing[0]!r} of {name}; "
+                         f"the header has: {', '.join(columns)}",
                          hint=f"add a column for it, or map one with --map COLUMN={missing[0]}")
     rest = [c for c in columns if c not in mapped and c != time_column]
     outputs += _outputs_by_name(csys, rest)
-    rest = [c for c in rest if c not in {ch.column for ch in outputs}]
-    if rest and callable(getattr(module, "table", None)):
-        outputs += _outputs_from_table(module, csys, inputs, rest, sample, time_column)
-    if not outputs:
-        raise InputError(f"none of the columns {', '.join(rest) or '(none)'} could be matched "
-                         f"to a variable of {name}",
-                         hint="map measured columns with --map COLUMN=component.variable")
-    return Subject(name, module, inputs, outputs, list(profile.get("uncertain", [])),
-                   profile.get("effects"), dict(profile.get("options", {})), time_column)
+    return time_column, csys, inputs, outputs
+
+
+def _where(path):
+    return f"{path}: " if path else ""
 
 
 def strip_unit(column):
@@ -194,18 +249,18 @@ def _outputs_from_table(module, csys, inputs, columns, sample, time_column, n=12
     from ..solver import Simulator
     from ..solver.inputs import Table
     info = csys.info
-    if sample is not None and time_column in sample and len(sample[time_column]) > 3:
-        t = np.asarray(sample[time_column][:n], dtype=float)
-        ins = {ch.path: Table(t, np.asarray(sample[ch.column][:n], float) / ch.gain, "zoh")
-               for ch in inputs}
-    else:
-        t = None
+    probe = sample is not None and time_column in sample and len(sample[time_column]) > 3
     try:
-        if t is not None:
+        if probe:
+            t = np.asarray(sample[time_column][:n], dtype=float)
+            ins = {ch.path: Table(t, np.asarray(sample[ch.column][:n], float) / ch.gain, "zoh")
+                   for ch in inputs}
             res = Simulator(csys).simulate(t[-1], t0=t[0], t=t, inputs=ins)
         else:  # no data rows: the example's own study is the probe
             res = module.run()
         table = module.table(res)
+    except (InputError, DataFileError):
+        raise  # bad data: its own message, not "no column could be matched"
     except Exception:  # noqa: BLE001 -- a model that cannot run the probe leaves columns unmatched
         return []
     out = []

@@ -197,6 +197,8 @@ class Workflow:
     def run(self):
         wall = _clock.perf_counter()
         subject = self.subject
+        if getattr(subject, "unused", None):
+            self.say(f"columns not used (matched to nothing): {', '.join(subject.unused)}")
         self.say(f"calibrating the nominal model of {subject.name}")
         nominal = self.trial("nominal", self.variant(()))
         out = Discovery(subject, self.meas, self.sigma, self.cal_mask, nominal, nominal,
