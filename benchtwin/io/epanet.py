@@ -8,7 +8,10 @@ simple controls that act at ``t`` applied. :func:`solve_steady` runs
 benchtwin's pipeline on it (flatten -> structure -> compile) and solves the
 compiled system with :class:`~benchtwin.library.hydraulic.network_solver.NetworkSolver`
 (Newton plus EPANET's status rules). :func:`steady_json` writes the heads
-and flows, as ``benchtwin steady NET.inp --json OUT.json`` does.
+and flows, as ``benchtwin steady NET.inp --json OUT.json`` does. A junction
+with a demand that closed links cut off from every reservoir and tank is
+refused (EPANET solves it with a meaningless head and warns), see
+:func:`_refuse_unsupplied`.
 
 Units: SI throughout (m, m3/s); EPANET's constants are kept where its
 answer depends on them (g = 32.2 ft/s2, the specific weight behind its
@@ -233,8 +236,12 @@ def _link_component(inp, rec, name, fluid, height_ab):
                                 minor_loss=rec.minor_loss, status=status,
                                 fixed=rec.status != "ACTIVE", height_ab=height_ab, fluid=fluid)
     except ModelDefinitionError as exc:
-        raise DataFileError(f"link {rec.id}: {str(exc).split('] ', 1)[-1]}",
-                            hint=exc.hint, **where) from None
+        raise DataFileError(f"link {rec.id}: {_bare(exc)}", hint=exc.hint, **where) from None
+
+
+def _bare(exc):
+    """A benchtwin error's message without its code and fix (re-raised with the file's)."""
+    return str(exc).split("] ", 1)[-1].split("\n  fix: ", 1)[0]
 
 
 def pump_curve(inp, rec):
@@ -248,12 +255,19 @@ def pump_curve(inp, rec):
         pts = rec.points
     else:
         pts = [(q * inp.units.flow, h * inp.units.length) for q, h in inp.curves[rec.curve]]
-    if len(pts) == 1:
-        (q1, h1), = pts
-        return PowerCurve.from_points(1.33334 * h1, h1, q1, 0.0, 2.0 * q1)
-    if len(pts) == 3 and pts[0][0] == 0.0:
-        return PowerCurve.from_points(pts[0][1], pts[1][1], pts[1][0], pts[2][1], pts[2][0])
-    return PiecewiseCurve([q for q, _ in pts], [h for _, h in pts])
+    try:
+        if len(pts) == 1:
+            (q1, h1), = pts
+            return PowerCurve.from_points(1.33334 * h1, h1, q1, 0.0, 2.0 * q1)
+        if len(pts) == 3 and pts[0][0] == 0.0:
+            return PowerCurve.from_points(pts[0][1], pts[1][1], pts[1][0], pts[2][1], pts[2][0])
+        return PiecewiseCurve([q for q, _ in pts], [h for _, h in pts])
+    except ModelDefinitionError as exc:
+        # built by first_flow before any link part, and again by _link_component
+        curve = "its inline head curve" if rec.curve is None else \
+            f"head curve {rec.curve} (line {inp.curve_lines[rec.curve]})"
+        raise DataFileError(f"pump {rec.id}: {curve}: {_bare(exc)} (EPANET error 227)",
+                            hint=exc.hint, path=inp.path, line=rec.line) from None
 
 
 # -- solving --------------------------------------------------------------------------
@@ -291,6 +305,13 @@ def solve_steady(inp, t=0.0):
     -------
     SteadyResult
         ``timings`` gives the seconds spent reading, building, compiling and solving.
+
+    Raises
+    ------
+    DataFileError
+        naming the file and line: a part the file describes wrongly (a pump
+        curve whose head does not fall), or junctions with a demand that
+        closed links cut off at the settled statuses (naming them and the links).
     """
     clock = [_clock.perf_counter()]
     if not hasattr(inp, "junctions"):
@@ -312,10 +333,93 @@ def solve_steady(inp, t=0.0):
                        check_freq=int(opts.get("CHECKFREQ", 2)),
                        max_check=int(opts.get("MAXCHECK", 10)),
                        damp_limit=opts.get("DAMPLIMIT", 0.0))
+    _refuse_unsupplied(model, solver, sol)
     clock.append(_clock.perf_counter())
     names = ("read", "build", "compile", "solve")
     timings = {n: b - a for n, a, b in zip(names, clock, clock[1:])}
     return SteadyResult(sol.heads, sol.flows, sol.statuses, timings, sol, model, solver)
+
+
+#: why a link the status rules closed is closed, by status name
+CLOSED_BY = {"closed": "closed by the status checks", "closed (tank limit)": "closed at a tank's "
+             "level limit", "closed (no head)": "closed: the pump cannot give the head"}
+
+
+def _refuse_unsupplied(model, solver, sol):
+    """Refuse junctions with a demand that closed links cut off from every fixed head.
+
+    No open link joins such a junction to a reservoir or tank, so its demand
+    has no source and there is no steady state. EPANET solves it all the
+    same, drawing the demand through the 1e8 ft/cfs it keeps for a closed
+    link (a head millions of metres below the rest, which the BRIDGE law of
+    ``solution.isolated`` reproduces), and only warns: "Node J2
+    disconnected", "System disconnected because of Link P2"
+    (``report.c:disconnected``, run by ``writehydwarn`` after the solution).
+    It marks what is joined to a tank at the statuses its trials settled
+    on, not the file's: check valves, pumps short of head, tanks at a level
+    limit and pressure controls close and open links on the way. So the
+    check is here, on the final statuses ``sol.p``; the file's could both
+    miss a cut (a check valve that closes) and see a false one (a closed
+    pipe a pressure control opens).
+
+    Like EPANET, any nonzero demand counts (an inflow too), and cut-off
+    junctions without demand keep EPANET's heads. Unlike it, an emitter
+    joins its junction to a fixed head (the atmosphere at its elevation, a
+    solvable network: the emitter draws the demand in), and an open check
+    valve, PRV or PSV joins both its ends (EPANET's ``marknodes`` crosses
+    them downstream only, good enough for a warning; the open link's law
+    still fixes the head upstream).
+    """
+    net, inp = model.system, model.inp
+    parent = {n: n for n in net.nodes}
+
+    def find(n):
+        while parent[n] != n:
+            parent[n] = parent[parent[n]]
+            n = parent[n]
+        return n
+
+    closed = []  # (link, closed from the start)
+    for k, ln in enumerate(solver.links):
+        i = solver.status_p[k]
+        if i >= 0 and sol.p[i] <= CLOSED:
+            closed.append((ln, solver.p0[i] <= CLOSED))
+        else:
+            parent[find(ln.node_a)] = find(ln.node_b)
+    supplied = {find(n) for n in net.nodes if n not in inp.junctions or n in net.emitters}
+    groups = {}
+    for jid in inp.junctions:
+        demand = net.nodes[jid].parameters["demand"].value
+        if demand != 0.0 and find(jid) not in supplied:
+            groups.setdefault(find(jid), []).append((jid, demand))
+    if not groups:
+        return
+    u = inp.units
+    parts, shut, self_closed = [], [], []
+    for root, members in groups.items():
+        around = [(ln, at_start) for ln, at_start in closed
+                  if (find(ln.node_a) == root) != (find(ln.node_b) == root)]
+        for ln, at_start in around:
+            names = shut if at_start else self_closed
+            if ln.id not in names:
+                names.append(ln.id)
+        plural = len(members) > 1
+        demands = ", ".join(f"{j} (demand {d / u.flow:g} {u.flow_units})" for j, d in members)
+        # (never none: a node no link joins at all is refused by structure())
+        by = ", ".join(ln.id if at_start else f"{ln.id} ({CLOSED_BY[sol.statuses[ln.id]]})"
+                       for ln, at_start in around)
+        parts.append(f"junction{'s' if plural else ''} {demands} {'are' if plural else 'is'} "
+                     f"cut off from every reservoir and tank by closed "
+                     f"link{'s' if len(around) > 1 else ''} {by}")
+    cut = [j for m in groups.values() for j, _ in m]
+    fixes = [f"open {', '.join(shut)}"] if shut else []
+    if self_closed:
+        fixes.append(f"feed {', '.join(cut)} by another path ({', '.join(self_closed)} "
+                     f"close{'s' if len(self_closed) == 1 else ''} in the solution)")
+    fixes.append(f"remove the demand at {', '.join(cut)}")
+    raise DataFileError("; ".join(parts) + ": no open link supplies the demand, so the network "
+                        "has no steady state (EPANET reports the node as disconnected)",
+                        path=inp.path, line=inp.junctions[cut[0]].line, hint=", or ".join(fixes))
 
 
 def _pressure_switch(model, solver):
