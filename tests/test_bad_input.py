@@ -200,3 +200,40 @@ def test_equations_with_symbols_the_system_does_not_declare_name_them():
         with pytest.raises(ModelDefinitionError, match=words) as info:
             bt.build(s)
         assert "used in: u: 0 = " in str(info.value)  # the equation, with its component
+
+
+def test_simulate_arguments_of_the_wrong_kind_are_named():
+    s = rc()
+    with pytest.raises(InputError, match="takes a Component or a CompiledSystem, got str"):
+        bt.simulate("rc", 1.0)
+    with pytest.raises(InputError, match="params must map parameter paths to values"):
+        bt.simulate(s, 1.0, params=[("wall.G", 4.0)])
+    with pytest.raises(InputError, match="did you mean wall.G"):
+        bt.simulate(s, 1.0, params={"wall.g": 4.0})
+    with pytest.raises(InputError, match="solver must be 'idas' or 'cvodes', got 'IDAS'"):
+        bt.simulate(s, 1.0, solver="IDAS")
+    # the keyword form set_parameters reads is read here too
+    res = bt.simulate(s, 1.0, dt=0.5, params={"wall__G": 4.0})
+    assert res["mass.T"][-1] == pytest.approx(300.0 + 100.0 * math.exp(-0.4), rel=1e-5)
+
+
+def test_cvodes_is_refused_for_a_system_with_algebraic_unknowns():
+    from bench import ladder
+    with pytest.raises(InputError, match="'cvodes' integrates ODEs only; this system keeps"):
+        bt.simulate(ladder.cooling_ladder(2), 1.0, solver="cvodes",
+                    inputs=ladder.LADDER_INPUTS)
+
+
+def test_steady_state_names_an_input_it_does_not_know():
+    from benchtwin.library.thermal import PrescribedTemperature
+    s = bt.Component("s")
+    s.m = HeatCapacitor("m", C=1.0)
+    s.w = ThermalConductor("w", G=1.0)
+    s.amb = PrescribedTemperature("amb")
+    bt.connect(s.m.port, s.w.port_a)
+    bt.connect(s.w.port_b, s.amb.port)
+    paths = bt.build(s).info.u_paths
+    with pytest.raises(InputError, match="no input named 'amb.t'"):
+        bt.steady_state(s, inputs={"amb.t": 350.0})
+    with pytest.raises(InputError, match="must be a constant number, got 'hot'"):
+        bt.steady_state(s, inputs={paths[0]: "hot"})

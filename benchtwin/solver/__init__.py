@@ -11,6 +11,7 @@ The pipeline, one pass a step, each taking one object and returning a new one::
 
 import logging
 
+from ..components.component import Component
 from ..errors import InputError, StructuralError
 from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
@@ -100,6 +101,10 @@ def simulate(system, t_end, compile_c=False, tunable=None, **kw):
     CasADi, ``tunable`` evaluates every other parameter into the equations (see
     :func:`build`; for a CompiledSystem it was decided when it was built).
     """
+    if not isinstance(system, (CompiledSystem, Component)):
+        raise InputError(f"simulate() takes a Component or a CompiledSystem, got "
+                         f"{type(system).__name__} {system!r:.40}",
+                         hint="pass the system object itself, e.g. simulate(system, 10.0)")
     if isinstance(system, CompiledSystem):
         csys = system
         if tunable is not None:
@@ -120,7 +125,18 @@ def steady_state(system, inputs=None, params=None, t=0.0):
     csys = system if isinstance(system, CompiledSystem) else build(system)
     sim = Simulator(csys)
     p = sim.parameter_vector(params)
-    inputs = inputs or {}
-    u = np.array([float(inputs.get(path, d)) for path, d in
-                  zip(csys.info.u_paths, csys.info.u_start)])
-    return _steady(csys, p, u, t)
+    inputs = dict(inputs or {})
+    paths = list(csys.info.u_paths)
+    unknown = sorted(set(inputs) - set(paths))
+    if unknown:  # a misspelt input was left at its default before
+        raise InputError(f"steady_state(): no input named {unknown[0]!r}; the system's inputs "
+                         f"are {', '.join(paths) or 'none'}", hint="use one of those names")
+    u = []
+    for path, default in zip(paths, csys.info.u_start):
+        value = inputs.get(path, default)
+        try:
+            u.append(float(value))
+        except (TypeError, ValueError):
+            raise InputError(f"steady_state(): input {path} must be a constant number, "
+                             f"got {value!r}", hint="give its value in its unit") from None
+    return _steady(csys, p, np.array(u), t)

@@ -82,11 +82,20 @@ class Simulator:
         """Default parameter values with ``params`` ({path: value}) applied, range-checked."""
         p = self.s.p_values.copy()
         if params:
+            if not hasattr(params, "items"):
+                raise InputError(f"params must map parameter paths to values, got "
+                                 f"{type(params).__name__}",
+                                 hint='give a dict, e.g. params={"wall.G": 4.0}')
             index = {path: k for k, path in enumerate(self.s.p_paths)}
             for path, val in params.items():
+                if path not in index and isinstance(path, str) and "__" in path:
+                    path = path.replace("__", ".")  # as set_parameters reads it
                 if path not in index:
+                    import difflib
+                    close = difflib.get_close_matches(str(path), list(index), n=3)
                     raise InputError(f"no parameter named {path!r}",
-                                     hint="see `benchtwin check` for the parameter list")
+                                     hint=(f"did you mean {' or '.join(close)}? " if close
+                                           else "") + "see `benchtwin check` for the list")
                 k = index[path]
                 if k < self.s.n_parameters:
                     val = self.s.check_parameter(k, val)
@@ -128,6 +137,7 @@ class Simulator:
         :class:`RebuildWarning`; runs at that tolerance or tighter then use it directly.
         """
         _check_positive(rtol=rtol, atol=atol, dt=dt, max_step=max_step)
+        self._check_solver(solver)
         args = (t_end, t0, dt, t, inputs, params, x0, rtol, atol, solver, max_step, method)
         robust = self.__dict__.get("_robust")
         if robust is not None and rtol <= robust[0]:
@@ -171,6 +181,19 @@ class Simulator:
         if robust.nz == self.c.nz:
             return None  # nothing was substituted into a potential: the same system
         return Simulator(robust)
+
+    def _check_solver(self, solver):
+        """Refuse a ``solver`` other than 'idas' and 'cvodes', and CVODES for a DAE (CasADi
+        says so in a plugin-loading error or an assertion)."""
+        if solver is None:
+            return
+        if solver not in ("idas", "cvodes"):
+            raise InputError(f"solver must be 'idas' or 'cvodes', got {solver!r}",
+                             hint="leave it out: CVODES for an ODE, IDAS for a DAE")
+        if solver == "cvodes" and self.c.nz:
+            raise InputError(
+                f"solver 'cvodes' integrates ODEs only; this system keeps {self.c.nz} "
+                "algebraic unknowns", hint="use solver='idas', or leave it out")
 
     def _simulate(self, t_end, t0, dt, t, inputs, params, x0, rtol, atol, solver, max_step,
                   method):
