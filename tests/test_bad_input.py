@@ -237,3 +237,62 @@ def test_steady_state_names_an_input_it_does_not_know():
         bt.steady_state(s, inputs={"amb.t": 350.0})
     with pytest.raises(InputError, match="must be a constant number, got 'hot'"):
         bt.steady_state(s, inputs={paths[0]: "hot"})
+
+
+def test_what_equations_returns_and_how_declarations_are_made_is_checked():
+    from benchtwin.errors import ModelDefinitionError
+
+    def system_of(cls):
+        s = bt.Component("s")
+        s.c = cls("c")
+        return s
+
+    class NoReturn(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.x = self.variable("x")
+
+        def equations(self):
+            [self.x == 1.0]  # noqa: B018 - the missing return is the point
+
+    class Bare(NoReturn):
+        def equations(self):
+            return self.x == 1.0
+
+    class Sizes(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.a = self.variable("a")
+            self.b = self.variable("b")
+
+        def equations(self):
+            import casadi as ca
+            return [ca.vertcat(self.a, self.b) == ca.vertcat(1.0, 2.0, 3.0)]
+
+    for cls, words in ((NoReturn, "c: equations\\(\\) returned None"),
+                       (Bare, "returned one expression, not a list"),
+                       (Sizes, "c: equations\\(\\): Dimension mismatch")):
+        with pytest.raises(ModelDefinitionError, match=words):
+            bt.build(system_of(cls))
+
+    class Declares(bt.Component):
+        def __init__(self, name, call):
+            super().__init__(name)
+            call(self)
+
+    for call, words in ((lambda c: c.variable("x", start=None), "start and nominal must be"),
+                        (lambda c: c.variable("x", start=math.nan), "start is NaN"),
+                        (lambda c: c.parameter("k", 1.0, min="zero"), "min and max must be"),
+                        (lambda c: c.parameter("k", 1.0, min=5.0, max=2.0), "is empty"),
+                        (lambda c: c.variable(3), "'3' is not a valid name"),
+                        (lambda c: c.port("p", "termal"), "'termal' is not a port domain")):
+        with pytest.raises(ModelDefinitionError, match=words):
+            Declares("d", call)
+    assert Declares("d", lambda c: c.port("p", "thermal")).p.domain is bt.THERMAL
+
+    class Forgot(bt.Component):
+        def __init__(self, name):
+            self.x = self.variable("x")
+
+    with pytest.raises(ModelDefinitionError, match="call super\\(\\).__init__\\(name\\) first"):
+        Forgot("f")

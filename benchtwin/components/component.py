@@ -46,6 +46,19 @@ def eq(lhs, rhs=0, label=None):
 
 def as_equations(items, where):
     """Normalize what ``equations()`` returned into scalar :class:`Equation` objects."""
+    if items is None:
+        raise ModelDefinitionError(f"{where}: equations() returned None",
+                                   hint="end equations() with `return [...]`, the list of "
+                                        "its equations")
+    if isinstance(items, (ca.SX, Equation)):
+        raise ModelDefinitionError(f"{where}: equations() returned one expression, not a list",
+                                   hint="return a list: `return [lhs == rhs]`")
+    try:
+        items = list(items)
+    except TypeError:
+        raise ModelDefinitionError(
+            f"{where}: equations() returned {type(items).__name__}, not a list",
+            hint="return a list of `lhs == rhs` CasADi expressions") from None
     out = []
     for item in items:
         if isinstance(item, Equation):
@@ -59,6 +72,7 @@ def as_equations(items, where):
                 item = ca.SX(item)
             if item.is_scalar():
                 e = Equation(item.dep(0), item.dep(1)) if item.is_op(ca.OP_EQ) else Equation(item)
+
             else:
                 out.extend(as_equations([item[i] for i in range(item.numel())], where))
                 continue
@@ -73,6 +87,21 @@ def as_equations(items, where):
         else:
             out.append(e)
     return out
+
+
+def own_equations(comp):
+    """``comp.equations()`` as :class:`Equation` objects; CasADi's size mismatch inside it
+    (``a == b`` of a 2- and a 3-vector) named by the component."""
+    try:
+        items = comp.equations()
+    except RuntimeError as exc:
+        if "mismatch" not in str(exc):
+            raise
+        detail = str(exc).strip().splitlines()[-1].split(": ", 1)[-1]
+        raise ModelDefinitionError(f"{comp.label}: equations(): {detail}",
+                                   hint="write both sides of a vector equation with the "
+                                        "same size") from None
+    return as_equations(items, comp.label)
 
 
 class Event:
@@ -180,6 +209,15 @@ class Component:
             connections=[],  # list of lists of ports, as given to connect()
             _events=[], _instreams={}, _balance_checked=False, _revision=0, _ready=True)
 
+    def __getattr__(self, name):
+        # only for names not found: the bookkeeping of a component whose __init__ skipped
+        # Component.__init__ (a subclass without super().__init__(name))
+        if name in _MADE_BY_INIT and "_ready" not in self.__dict__:
+            raise ModelDefinitionError(
+                f"{type(self).__name__}: a declaration before Component.__init__ ran",
+                hint="call super().__init__(name) first in __init__")
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
     # -- declarations -----------------------------------------------------
     def parameter(self, name, value, unit="1", min=-math.inf, max=math.inf, description=""):
         """Declare a parameter; returns its symbol. Range is checked now."""
@@ -206,8 +244,16 @@ class Component:
         ``reference=True`` marks the port as fixing the potential level of
         its network (a pressure reference).
         """
-        p = Port(name, self, domain, reference, description)
+        if not hasattr(domain, "potential"):
+            from .ports import DOMAINS
+            if not (isinstance(domain, str) and domain in DOMAINS):
+                raise ModelDefinitionError(
+                    f"{self.label}: port {name!r}: {domain!r} is not a port domain",
+                    hint="give one of benchtwin's domains, e.g. benchtwin.THERMAL, or its "
+                         "name: " + ", ".join(sorted(DOMAINS)))
+            domain = DOMAINS[domain]
         self._check_free(name)
+        p = Port(name, self, domain, reference, description)
         self.ports[name] = p
         object.__setattr__(self, name, p)
         return p
@@ -251,6 +297,10 @@ class Component:
         object.__setattr__(self, name, decl.sym)
 
     def _check_free(self, name):
+        if "parameters" not in self.__dict__:
+            raise ModelDefinitionError(
+                f"{type(self).__name__}: a declaration before Component.__init__ ran",
+                hint="call super().__init__(name) first in __init__")
         if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
             # a dot would pass for a path ("port.T" read as the port's temperature)
             raise ModelDefinitionError(f"{self.label}: {name!r} is not a valid name",
@@ -363,6 +413,10 @@ class Component:
 
 #: what assigning to a component attribute registers: a subcomponent or an exposed port
 _PARTS = (Component, Port, SignalPort)
+#: what Component.__init__ makes, which every declaration uses
+_MADE_BY_INIT = frozenset(("parameters", "variables", "discretes", "ports", "children",
+                           "exposed", "connections", "_events", "_instreams", "name",
+                           "parent"))
 
 
 def changed(component):

@@ -39,7 +39,7 @@ class Declaration:
     kind = "declaration"
 
     def __init__(self, name, owner, unit="1", description=""):
-        if not name.replace("_", "a").replace(".", "a").isalnum():
+        if not isinstance(name, str) or not name.replace("_", "a").replace(".", "a").isalnum():
             raise ModelDefinitionError(
                 f"{owner_name(owner)}: '{name}' is not a valid name",
                 hint="use letters, digits and underscores")
@@ -85,8 +85,16 @@ class Parameter(Declaration):
     def __init__(self, name, owner, value, unit="1", min=-math.inf, max=math.inf,
                  description=""):
         super().__init__(name, owner, unit, description)
-        self.min = min
-        self.max = max
+        try:
+            self.min, self.max = float(min), float(max)
+        except (TypeError, ValueError):
+            raise ModelDefinitionError(
+                f"{owner_name(owner)}: {name}: min and max must be numbers, got min={min!r}, "
+                f"max={max!r}", hint=f"give the valid range in {unit}") from None
+        if not self.min <= self.max:  # NaN too
+            raise ModelDefinitionError(
+                f"{owner_name(owner)}: {name}: the range [{min}, {max}] is empty",
+                hint="give min <= max")
         self.value = self.check(value)
 
     @property
@@ -143,8 +151,17 @@ class Variable(Declaration):
     def __init__(self, name, owner, start=0.0, unit="1", nominal=1.0, fixed=None,
                  description="", min=-math.inf, max=math.inf):
         Declaration.__init__(self, name, owner, unit, description)
-        self.start = float(start)
-        self.nominal = float(nominal) if nominal else 1.0
+        try:
+            self.start = float(start)
+            self.nominal = float(nominal) if nominal else 1.0
+        except (TypeError, ValueError):
+            raise ModelDefinitionError(
+                f"{owner_name(owner)}: {name}: start and nominal must be numbers, got "
+                f"start={start!r}, nominal={nominal!r}",
+                hint=f"give them in {unit}") from None
+        if self.start != self.start:
+            raise ModelDefinitionError(f"{owner_name(owner)}: {name}: start is NaN",
+                                       hint=f"give a start value in {unit}")
         self.fixed = fixed
         self.min = min
         self.max = max

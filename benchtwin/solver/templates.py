@@ -27,7 +27,7 @@ import os
 
 import casadi as ca
 
-from ..components.component import Equation, as_equations
+from ..components.component import Equation, own_equations
 from ..components.ports import Port, SignalPort
 from ..components.variables import declares_potential, derivative_symbol, lookup, time
 from .alias import alias_form
@@ -105,14 +105,14 @@ def equations_of(comp, defer=False):
     """
     if not ENABLED or comp.children or comp.connections \
             or not getattr(type(comp), "traceable", True):
-        return as_equations(comp.equations(), comp.label)
+        return own_equations(comp)
     key = _signature(comp)
     if key is None:
-        return as_equations(comp.equations(), comp.label)
+        return own_equations(comp)
     if key in _templates:
         template = _templates[key]
         if template is None:
-            return as_equations(comp.equations(), comp.label)
+            return own_equations(comp)
         if defer:
             return Pending(template)
         return _replay_batch([comp], template)[0]
@@ -305,7 +305,7 @@ def _trace(comp):
     before_attrs = dict(comp.__dict__)
     n_events = len(comp._events)
     n_instreams = len(comp._instreams)
-    equations = as_equations(comp.equations(), comp.label)
+    equations = own_equations(comp)
     after = {k: v for k, v in comp.__dict__.items() if k != "_equation_cache"}
     changed = set(after) ^ set(before_attrs) or any(
         after[k] is not before_attrs[k] for k in after if k in before_attrs)
