@@ -95,7 +95,7 @@ class Parameter(Declaration):
             raise ModelDefinitionError(
                 f"{owner_name(owner)}: {name}: the range [{min}, {max}] is empty",
                 hint="give min <= max")
-        self.value = self.check(value)
+        self._value = self.check(value)  # not the setter: nothing is built of it yet
 
     @property
     def value(self):
@@ -106,10 +106,9 @@ class Parameter(Declaration):
     def value(self, value):
         self._value = value
         # a build cached on the system holds the old value: it is made again
-        owner = self.owner
-        if owner is not None and "_revision" in getattr(owner, "__dict__", {}):
+        if self.owner is not None and "_revision" in getattr(self.owner, "__dict__", {}):
             from .component import changed  # late: component imports this module
-            changed(owner)
+            changed(self.owner)
 
     def check(self, value):
         """Return ``value`` as float, or raise naming the parameter and range."""
