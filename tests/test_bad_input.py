@@ -296,3 +296,18 @@ def test_what_equations_returns_and_how_declarations_are_made_is_checked():
 
     with pytest.raises(ModelDefinitionError, match="call super\\(\\).__init__\\(name\\) first"):
         Forgot("f")
+
+
+def test_small_mistakes_are_named():
+    from benchtwin.errors import ConnectionError_
+    s = rc()
+    with pytest.raises(ConnectionError_, match="port mass.port is given twice"):
+        bt.connect(s.mass.port, s.mass.port)
+    stray = HeatCapacitor("stray", C=5.0)
+    with pytest.raises(ConnectionError_, match=r"mass\.port, stray\.port belong to components"):
+        bt.connect(s.mass.port, stray.port)
+    with pytest.raises(InputError, match="rtol must be below 1"):
+        bt.simulate(s, 1.0, rtol=10.0)
+    with pytest.raises(InputError, match="system empty has no variables"):
+        bt.simulate(bt.Component("empty"), 1.0)
+    assert bt.der([s.mass.T]).shape == (1, 1)  # a list: each entry's derivative

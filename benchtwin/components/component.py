@@ -385,6 +385,10 @@ class Component:
         ports = [resolve_port(p) for p in ports]
         if len(ports) < 2:
             raise ConnectionError_("connect() needs at least two ports")
+        if len({id(p) for p in ports}) < len(ports):
+            twice = next(p for k, p in enumerate(ports) if any(p is q for q in ports[:k]))
+            raise ConnectionError_(f"connect(): port {port_label(twice)} is given twice",
+                                   hint="join a port to another component's port")
         first = ports[0]
         for other in ports[1:]:
             check_compatible(first, other)
@@ -495,10 +499,15 @@ def connect(*ports):
     scope = common_ancestor([p.owner for p in resolved])
     if scope is None:
         raise ConnectionError_(
-            "connect(): the ports " + ", ".join(p.path for p in resolved)
+            "connect(): the ports " + ", ".join(port_label(p) for p in resolved)
             + " belong to components with no common parent",
             hint="assign the components as attributes of one system before connecting them")
     scope.connect(*resolved)
+
+
+def port_label(port):
+    """How errors name ``port``: with its component's label, placed or not."""
+    return f"{port.owner.label}.{port.name}" if port.owner is not None else port.name
 
 
 def common_ancestor(components):

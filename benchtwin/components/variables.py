@@ -198,7 +198,14 @@ def der(expr):
     ``der(m * h)`` is ``m der(h) + h der(m)``. A derivative of a variable is
     its own symbol, ``der(path)``.
     """
-    expr = ca.SX(expr)
+    if isinstance(expr, (list, tuple)):
+        return ca.vertcat(*[der(e) for e in expr])
+    try:
+        expr = ca.SX(expr)
+    except (NotImplementedError, TypeError):
+        raise ModelDefinitionError(f"der() of {expr!r}, which is not an expression",
+                                   hint="take der() of a variable or an expression of them") \
+            from None
     if expr.numel() != 1:
         return ca.vertcat(*[der(expr[i]) for i in range(expr.numel())])
     decl = lookup(expr)

@@ -86,6 +86,11 @@ def _structured(system, merge_common, keep_potentials):
     again as written and analysed once more, so that the diagnosis names its
     equations as the components state them."""
     flat = flatten(system, definitions=True)
+    if not flat.variables and not flat.definitions:
+        raise InputError(f"system {system.label} has no variables: there is nothing to "
+                         "simulate",
+                         hint="assign its components as attributes of the system "
+                              "(system.pump = Pump(...)) and connect them")
     if flat.definitions:
         try:
             return structure(flat, merge_common=merge_common, keep_potentials=keep_potentials)

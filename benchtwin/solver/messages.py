@@ -82,7 +82,7 @@ def collected():
 _DUMP_HEAD = re.compile(r"^Function \S+ \(0x[0-9a-fA-F]+\)\s*$")
 _DUMP_LINE = re.compile(r"^(Input \d+ \(|Output \d+ \(|\s*\[|\s*\]|\s*$)")
 _WARNING = re.compile(r'^CasADi - .*?WARNING\("(?:[\w:]+ failed: )?(.*?)"\)')
-_ROW = re.compile(r"Inf detected for output (ode|alg), at \(row (\d+), col \d+\)")
+_ROW = re.compile(r"(?:Inf|NaN) detected for output (ode|alg), at \(row (\d+), col \d+\)")
 _RETURNED = re.compile(r'(\w+) returned "(\w+)"')
 _AT_TIME = re.compile(r"^(?:At|Internal) t = ([-+0-9.eE]+)(?: and h = ([-+0-9.eE]+))?[ ,]*(.*)$")
 

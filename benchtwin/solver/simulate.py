@@ -137,6 +137,9 @@ class Simulator:
         :class:`RebuildWarning`; runs at that tolerance or tighter then use it directly.
         """
         _check_positive(rtol=rtol, atol=atol, dt=dt, max_step=max_step)
+        if not float(rtol) < 1.0:  # a relative tolerance of 100 % or more tests nothing
+            raise InputError(f"rtol must be below 1, got {rtol!r}",
+                             hint="a relative tolerance: 1e-6 to 1e-10 are usual")
         self._check_solver(solver)
         args = (t_end, t0, dt, t, inputs, params, x0, rtol, atol, solver, max_step, method)
         robust = self.__dict__.get("_robust")

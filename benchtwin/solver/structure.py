@@ -929,5 +929,6 @@ def structural_error(dm, equations, variables):
         f"the system is structurally singular ({len(equations)} equations, "
         f"{len(variables)} unknowns after alias elimination).\n  " + "\n  ".join(lines),
         hint="remove one of the over-determining equations or add an equation for each "
-             "under-determined unknown (components involved: " + ", ".join(comps[:12]) + ")",
+             "under-determined unknown" + (" (components involved: " + ", ".join(comps[:12])
+                                           + ")" if comps else ""),
         report=report)
