@@ -98,6 +98,11 @@ class InitialValueWarning(UserWarning):
     (its start is its initial value all the same: benchtwin has no initial equations)."""
 
 
+class NaNWarning(UserWarning):
+    """A result holds NaN values: an expression was evaluated outside its domain (a
+    square root or logarithm of a negative number) where the integrator does not look."""
+
+
 class InputError(BenchtwinError, ValueError):
     """Inputs or parameters given to a simulation are wrong."""
 

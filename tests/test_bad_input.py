@@ -311,3 +311,39 @@ def test_small_mistakes_are_named():
     with pytest.raises(InputError, match="system empty has no variables"):
         bt.simulate(bt.Component("empty"), 1.0)
     assert bt.der([s.mass.T]).shape == (1, 1)  # a list: each entry's derivative
+
+
+def test_values_that_are_not_finite_numbers_are_named():
+    from benchtwin.errors import ParameterRangeError
+    s = rc()
+    with pytest.raises(ParameterRangeError, match="G must be a finite number, got inf"):
+        bt.simulate(s, 1.0, params={"wall.G": math.inf})
+    with pytest.raises(ParameterRangeError, match="C must be a finite number"):
+        HeatCapacitor("m", C=math.inf)
+    with pytest.raises(InputError, match=r"x0\['mass.T'\] must be a number, got 'hot'"):
+        bt.simulate(s, 1.0, x0={"mass.T": "hot"})
+    with pytest.raises(InputError, match="t_end must be numbers of seconds"):
+        bt.simulate(s, None)
+    with pytest.raises(InputError, match="output times t must be numbers"):
+        bt.simulate(s, 1.0, t=["a", "b"])
+
+
+def test_nan_values_in_a_result_are_warned_of_by_name():
+    from benchtwin.errors import NaNWarning
+
+    class Root(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.x = self.variable("x", start=1.0)
+            self.y = self.variable("y")
+
+        def equations(self):
+            import casadi as ca
+            return [bt.der(self.x) == -self.x, self.y == ca.sqrt(self.x - 5.0)]
+
+    s = bt.Component("s")
+    s.c = Root("c")
+    res = bt.simulate(s, 1.0, dt=0.5)
+    with pytest.warns(NaNWarning, match=r"c\.y \(from t = 0 s\)"):
+        assert np.isnan(res["c.y"]).all()
+    assert res["c.x"][-1] == pytest.approx(math.exp(-1.0), rel=1e-6)

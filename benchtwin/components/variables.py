@@ -118,7 +118,12 @@ class Parameter(Declaration):
             raise ParameterRangeError(
                 f"{owner_name(self.owner)}: {self.name} must be a number, got {value!r}",
                 hint=f"give {self.name} in {self.unit}") from None
-        if not (self.min <= value <= self.max) or math.isnan(value):
+        if not math.isfinite(value):
+            # an infinite parameter fails later, as the derivative it makes infinite
+            raise ParameterRangeError(
+                f"{owner_name(self.owner)}: {self.name} must be a finite number, got {value}",
+                hint=f"give {self.name} in {self.unit}")
+        if not (self.min <= value <= self.max):
             raise ParameterRangeError(
                 f"{owner_name(self.owner)}: {self.name} must be in "
                 f"[{self.min}, {self.max}] {self.unit}, got {value}",

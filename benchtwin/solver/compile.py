@@ -90,6 +90,9 @@ class SystemInfo:
             value = float(value)
         except (TypeError, ValueError):
             raise ParameterRangeError(f"{owner}: {name} must be a number, got {value!r}") from None
+        if not math.isfinite(value):
+            raise ParameterRangeError(f"{owner}: {name} must be a finite number, got {value}",
+                                      hint=f"give {name} in {unit}")
         self.check_tunable(k, value)
         if not (lo <= value <= hi):
             raise ParameterRangeError(

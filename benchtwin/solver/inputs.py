@@ -83,6 +83,10 @@ class Signal:
                 vals = np.array([float(spec(t)) for t in ts])
             except Exception as exc:  # user callable failed: say which input
                 raise InputError(f"input '{path}': the callable failed at t: {exc}") from exc
+            if not np.all(np.isfinite(vals)):
+                k = int(np.argmax(~np.isfinite(vals)))
+                raise InputError(f"input '{path}': the callable gives {vals[k]} at t = {ts[k]:g} s",
+                                 hint="return a finite value at every time")
             self.table = Table(ts, vals, "linear")
             self.linear = True
 

@@ -41,6 +41,7 @@ class Result:
                            + _suggestions(path, self.paths)) from None
         if callable(self._values):
             self._values = np.asarray(self._values())
+            _warn_of_nan(self._values, self.paths, self.t)
         return self._values[k]
 
     def __contains__(self, path):
@@ -68,6 +69,23 @@ class Result:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
         return ax
+
+
+def _warn_of_nan(values, paths, t):
+    """Warn (:class:`NaNWarning`) naming the variables whose values hold NaN, once, when
+    the values are computed."""
+    if not values.size or not np.isnan(values).any():
+        return
+    import warnings
+
+    from ..errors import NaNWarning
+    rows = np.flatnonzero(np.isnan(values).any(axis=1))
+    first = [f"{paths[k]} (from t = {t[int(np.argmax(np.isnan(values[k])))]:g} s)"
+             for k in rows[:6]]
+    warnings.warn("the result holds NaN values: " + ", ".join(first)
+                  + (f" and {len(rows) - 6} more" if len(rows) > 6 else "")
+                  + "; an expression of them was evaluated outside its domain (a square "
+                  "root or logarithm of a negative number?)", NaNWarning, stacklevel=3)
 
 
 def _suggestions(path, paths):

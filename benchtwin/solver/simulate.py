@@ -211,7 +211,14 @@ class Simulator:
             for path, val in x0.items():
                 if path not in idx:
                     raise InputError(f"{path!r} is not a state; states: {', '.join(self.s.x_paths)}")
-                x[idx[path]] = float(val)
+                try:
+                    x[idx[path]] = float(val)
+                except (TypeError, ValueError):
+                    raise InputError(f"x0[{path!r}] must be a number, got {val!r}",
+                                     hint="give the initial value in the state's unit") from None
+                if not np.isfinite(x[idx[path]]):
+                    raise InputError(f"x0[{path!r}] is {val!r}, not a finite number",
+                                     hint="give the initial value in the state's unit")
         u_at = lambda tt: np.array([sg.at(tt) for sg in signals])  # noqa: E731
         z, report = consistent_initial(self.c, x, self.s.z_start, p, u_at(grid[0]), grid[0])
         z_solved = True  # z solves the algebraic equations at the start of the next span
@@ -414,7 +421,11 @@ class Simulator:
     @staticmethod
     def _grid(t0, t_end, dt, t):
         if t is not None:
-            g = np.asarray(t, dtype=float)
+            try:
+                g = np.asarray(t, dtype=float)
+            except (TypeError, ValueError):
+                raise InputError("output times t must be numbers of seconds",
+                                 hint="give t as a list or array of times in s") from None
             if g.ndim != 1 or len(g) < 2:
                 raise InputError("output times t must be increasing, with at least two points")
             if not np.all(np.isfinite(g)):
@@ -426,6 +437,11 @@ class Simulator:
                 raise InputError(f"output times t must increase strictly; t[{k + 1}] = "
                                  f"{g[k + 1]} follows t[{k}] = {g[k]}", hint="sort the times")
             return g
+        try:
+            t0, t_end = float(t0), float(t_end)
+        except (TypeError, ValueError):
+            raise InputError(f"t0 and t_end must be numbers of seconds, got t0 = {t0!r}, "
+                             f"t_end = {t_end!r}", hint="give the horizon in s") from None
         if not (np.isfinite(t0) and np.isfinite(t_end)):
             raise InputError(f"t0 ({t0}) and t_end ({t_end}) must be finite numbers of seconds")
         if not t_end > t0:
