@@ -346,9 +346,10 @@ class Simulator:
         more = f" and {len(broken) - 5} more" if len(broken) > 5 else ""
         warnings.warn(BoundWarning(
             "the result leaves declared bounds: " + "; ".join(broken[:5]) + more +
-            ". A flow bound comes from allow_flow_reversal=False: that part's flow "
-            "reversed, so its one-way equations do not hold; allow reversal there, or "
-            "check the circuit"), stacklevel=4)
+            ". The model's equations assume those bounds: check its parameters and start "
+            "values, or widen the bounds; a flow bound comes from allow_flow_reversal=False "
+            "(that part's flow reversed, so its one-way equations do not hold: allow "
+            "reversal there)"), stacklevel=4)
 
     def _bounds_check(self, n):
         """What :meth:`_check_bounds` evaluates on ``n`` grid points, cached on the
