@@ -347,3 +347,8 @@ def test_nan_values_in_a_result_are_warned_of_by_name():
     with pytest.warns(NaNWarning, match=r"c\.y \(from t = 0 s\)"):
         assert np.isnan(res["c.y"]).all()
     assert res["c.x"][-1] == pytest.approx(math.exp(-1.0), rel=1e-6)
+
+
+def test_a_horizon_beside_output_times_that_end_elsewhere_is_refused():
+    with pytest.raises(InputError, match="t_end = 10.0 but the output times t end at 25 s"):
+        bt.simulate(rc(), 10.0, t=[0.0, 5.0, 25.0])

@@ -437,6 +437,14 @@ class Simulator:
                 k = int(np.argmax(np.diff(g) <= 0))
                 raise InputError(f"output times t must increase strictly; t[{k + 1}] = "
                                  f"{g[k + 1]} follows t[{k}] = {g[k]}", hint="sort the times")
+            try:
+                end = float(t_end)
+            except (TypeError, ValueError):
+                end = None
+            if end is None or abs(end - g[-1]) > 1e-9 * max(1.0, abs(g[-1])):
+                # the times decide where the run ends: a t_end beside them was ignored
+                raise InputError(f"t_end = {t_end!r} but the output times t end at {g[-1]:g} s",
+                                 hint="give t_end = t[-1], e.g. simulate(system, t[-1], t=t)")
             return g
         try:
             t0, t_end = float(t0), float(t_end)
