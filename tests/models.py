@@ -66,3 +66,16 @@ class FiniteEscape(Component):
 
     def equations(self):
         return [der(self.x) == self.x ** 2]
+
+
+def rc_circuit(name="rc"):
+    """The README's circuit: 10 J/K from 400 K through 2 W/K to 300 K (tau = 5 s)."""
+    import benchtwin as bt
+    from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor
+    s = bt.Component(name)
+    s.mass = HeatCapacitor("mass", C=10.0, T_start=400.0)
+    s.wall = ThermalConductor("wall", G=2.0)
+    s.ambient = FixedTemperature("ambient", T=300.0)
+    bt.connect(s.mass.port, s.wall.port_a)
+    bt.connect(s.wall.port_b, s.ambient.port)
+    return s

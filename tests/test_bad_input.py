@@ -8,23 +8,15 @@ import pytest
 
 import benchtwin as bt
 from benchtwin.errors import InputError
-from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor
+from benchtwin.library.thermal import HeatCapacitor, ThermalConductor
 
-
-def rc(name="rc"):
-    s = bt.Component(name)
-    s.mass = HeatCapacitor("mass", C=10.0, T_start=400.0)
-    s.wall = ThermalConductor("wall", G=2.0)
-    s.ambient = FixedTemperature("ambient", T=300.0)
-    bt.connect(s.mass.port, s.wall.port_a)
-    bt.connect(s.wall.port_b, s.ambient.port)
-    return s
+from models import rc_circuit as rc
 
 
 @pytest.mark.parametrize("grid, words", [
     ([0.0, 5.0, math.nan, 25.0], "t[2] is nan"),     # gave 0 K after the NaN
     ([0.0, 5.0, math.inf], "t[2] is inf"),           # hung in the integrator
-    ([0.0, 5.0, 5.0, 25.0], "t[2] = 5.0 follows t[1] = 5.0"),
+    ([0.0, 5.0, 5.0, 25.0], "t[2] is 5.0, after 5.0"),
 ])
 def test_an_output_grid_of_non_finite_or_repeated_times_is_refused(grid, words):
     with pytest.raises(InputError, match=words.replace("[", r"\[").replace("]", r"\]")):
@@ -43,9 +35,9 @@ def test_a_horizon_without_end_or_with_too_many_points_is_refused(kw, words):
 
 
 def test_a_table_time_that_is_not_a_number_is_refused():
-    with pytest.raises(InputError, match="row 1 is nan"):
+    with pytest.raises(InputError, match="the time at row 1 is nan"):
         bt.Table([0.0, math.nan, 10.0], [300.0, 350.0, 400.0])
-    with pytest.raises(InputError, match="row 2 is inf"):
+    with pytest.raises(InputError, match="the time at row 2 is inf"):
         bt.Table([0.0, 5.0, math.inf], [300.0, 350.0, 400.0])
 
 

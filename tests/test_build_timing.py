@@ -7,20 +7,10 @@ import re
 import time
 
 import benchtwin as bt
-from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor
 from benchtwin.solver import CompiledSystem, flatten, structure
 
 from bench import ladder
-
-
-def _rc():
-    system = bt.Component("rc")
-    system.mass = HeatCapacitor("mass", C=10.0, T_start=400.0)
-    system.wall = ThermalConductor("wall", G=2.0)
-    system.ambient = FixedTemperature("ambient", T=300.0)
-    bt.connect(system.mass.port, system.wall.port_a)
-    bt.connect(system.wall.port_b, system.ambient.port)
-    return system
+from models import rc_circuit as _rc
 
 
 def test_build_seconds_name_every_stage_and_add_up_to_at_most_the_build():

@@ -28,14 +28,7 @@ class Table:
         if t.ndim != 1 or t.shape != v.shape or len(t) == 0:
             raise InputError("Table needs 1-D times and values of the same length",
                              hint="pass Table(times, values)")
-        if not np.all(np.isfinite(t)):
-            k = int(np.argmax(~np.isfinite(t)))
-            raise InputError(f"Table time at row {k} is {t[k]}, not a finite number of seconds",
-                             hint="give every row a time in s")
-        if np.any(np.diff(t) <= 0):
-            k = int(np.argmax(np.diff(t) <= 0))
-            raise InputError(f"Table times must increase strictly; row {k + 1} has "
-                             f"{t[k + 1]} after {t[k]}", hint="sort the table by time")
+        check_times(t, "Table times", lambda k: f"the time at row {k}")
         if kind not in ("zoh", "linear"):
             raise InputError(f"Table kind must be 'zoh' or 'linear', got {kind!r}")
         if not np.all(np.isfinite(v)):
@@ -64,6 +57,19 @@ class Table:
             change = np.nonzero(np.diff(self.v) != 0)[0] + 1
             return self.t[change]
         return self.t
+
+
+def check_times(t, what, entry):
+    """Raise :class:`InputError` unless the 1-D times ``t`` (s) are finite and increase
+    strictly; ``what`` names them, ``entry(k)`` names their entry ``k``."""
+    if not np.all(np.isfinite(t)):
+        k = int(np.argmax(~np.isfinite(t)))
+        raise InputError(f"{what}: {entry(k)} is {t[k]}, not a finite number of seconds",
+                         hint="give every time in s")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.argmax(np.diff(t) <= 0))
+        raise InputError(f"{what} must increase strictly; {entry(k + 1)} is {t[k + 1]}, "
+                         f"after {t[k]}", hint="sort them by time")
 
 
 class Signal:

@@ -18,7 +18,7 @@ from ..components.variables import time as time_symbol
 from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
-from .inputs import make_signals
+from .inputs import check_times, make_signals
 from .messages import collected, failure_summary, name_rows, solver_reason
 from .results import Result
 from .sx import constant_entries
@@ -429,14 +429,7 @@ class Simulator:
                                  hint="give t as a list or array of times in s") from None
             if g.ndim != 1 or len(g) < 2:
                 raise InputError("output times t must be increasing, with at least two points")
-            if not np.all(np.isfinite(g)):
-                k = int(np.argmax(~np.isfinite(g)))
-                raise InputError(f"output time t[{k}] is {g[k]}, not a finite number of seconds",
-                                 hint="give every output time in s")
-            if np.any(np.diff(g) <= 0):
-                k = int(np.argmax(np.diff(g) <= 0))
-                raise InputError(f"output times t must increase strictly; t[{k + 1}] = "
-                                 f"{g[k + 1]} follows t[{k}] = {g[k]}", hint="sort the times")
+            check_times(g, "output times t", lambda k: f"t[{k}]")
             try:
                 end = float(t_end)
             except (TypeError, ValueError):
