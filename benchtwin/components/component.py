@@ -198,9 +198,10 @@ class Component:
 
     def __init__(self, name):
         object.__setattr__(self, "_ready", False)
-        if not isinstance(name, str) or not name.replace("_", "a").isalnum():
+        if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
             raise ModelDefinitionError(f"component name {name!r} is not a valid identifier",
-                                       hint="use letters, digits and underscores")
+                                       hint="use letters, digits and underscores, not "
+                                            "starting with a digit")
         # straight into the instance dict: none of these is a part to register, and a
         # thousand-component model makes twelve thousand __setattr__ calls fewer
         self.__dict__.update(

@@ -70,7 +70,7 @@ def _names(ids, prefix):
     """Component names for EPANET IDs: identifiers, unique, recognisable."""
     out, used = {}, set()
     for i in ids:
-        base = prefix + re.sub(r"\W", "_", i)
+        base = prefix + re.sub(r"[^0-9A-Za-z_]", "_", i)  # ASCII: component names are
         name, k = base, 2
         while name in used:
             name, k = f"{base}_{k}", k + 1
