@@ -344,3 +344,31 @@ def test_nan_values_in_a_result_are_warned_of_by_name():
 def test_a_horizon_beside_output_times_that_end_elsewhere_is_refused():
     with pytest.raises(InputError, match="t_end = 10.0 but the output times t end at 25 s"):
         bt.simulate(rc(), 10.0, t=[0.0, 5.0, 25.0])
+
+
+def test_a_steady_state_that_does_not_exist_names_the_worst_row():
+    from benchtwin.errors import InitializationError
+    from benchtwin.library.thermal import PrescribedHeatFlow
+    s = bt.Component("s")
+    s.m = HeatCapacitor("m", C=1.0)
+    s.q = PrescribedHeatFlow("q")
+    bt.connect(s.m.port, s.q.port)
+    path = bt.build(s).info.u_paths[0]
+    # a body heated at a constant rate warms for ever: der(m.T) = Q / C at any T (this was
+    # CasADi's "the jacobian is structurally rank-deficient")
+    with pytest.raises(InitializationError, match=r"no steady state: der\(m\.T\) cannot"):
+        bt.steady_state(s, inputs={path: 10.0})
+    # a steady state that structure allows but no real value satisfies names the worst row
+    class NoRoot(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.x = self.variable("x", start=1.0)
+
+        def equations(self):
+            return [bt.der(self.x) == -(self.x * self.x + 1.0)]
+
+    s = bt.Component("s")
+    s.c = NoRoot("c")
+    with pytest.raises(InitializationError, match=r"worst: der\(c\.x\) = -"):
+        bt.steady_state(s)
+    assert bt.steady_state(rc())["mass.T"] == pytest.approx(300.0)

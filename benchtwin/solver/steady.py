@@ -30,16 +30,55 @@ def steady_state(csys, p, u, t=0.0, x_guess=None, z_guess=None, tol=1e-8):
         q = ca.vertcat(csys.p, csys.u, time)
         ode, alg = csys.dae(csys.x, csys.z, csys.p, csys.u, time)
         scale = np.concatenate([s.x_nominal, s.z_nominal])
-        csys._steady_solver = NonlinearSolver(w, q, ca.vertcat(ode, alg), scale)
+        g = ca.vertcat(ode, alg)
+        unmatched = _unmatched_rows(g, w)
+        if unmatched:
+            raise InitializationError(
+                "no steady state: " + ", ".join(_row_name(csys, k) for k in unmatched[:4])
+                + (" ..." if len(unmatched) > 4 else "") + " cannot be brought to zero by "
+                "any state or algebraic unknown (the steady-state equations are "
+                "structurally singular)",
+                hint="a state that only its inputs drive (a body heated at a constant rate) "
+                     "has no steady state; balance it, or simulate instead")
+        csys._steady_solver = NonlinearSolver(w, q, g, scale)
     x0 = s.x_start if x_guess is None else x_guess
     z0 = s.z_start if z_guess is None else z_guess
     w, res, method = csys._steady_solver.solve(np.concatenate([x0, z0]),
                                                np.concatenate([p, u, [t]]))
     if not res < tol:
+        x, z = w[:csys.nx], w[csys.nx:]
+        ode, alg = (np.array(v).ravel() for v in csys.dae(x, z, p, u, t))
+        rows = np.concatenate([np.abs(ode), np.abs(alg)])
+        k = int(np.nanargmax(rows)) if rows.size and not np.isnan(rows).all() else 0
+        worst = f"der({s.x_paths[k]}) = {ode[k]:.3g}" if k < csys.nx else _row_name(csys, k)
         raise InitializationError(
-            f"no steady state found (max residual {res:.3g})",
-            hint="give start values near the expected operating point")
+            f"no steady state found (max residual {res:.3g}; worst: {worst})",
+            hint="give start values near the expected operating point, or check that a "
+                 "steady state exists (a state driven by a constant source has none)")
     x, z = w[:csys.nx], w[csys.nx:]
     y = np.array(csys.out(x, z, p, u, t)).ravel()
     values = dict(zip(csys.output_paths, map(float, y)))
     return SteadyState(values, res, method)
+
+
+def _unmatched_rows(g, w):
+    """Rows of ``g`` that a maximum matching of its sparsity in ``w`` leaves without an
+    unknown: the equations no solution for ``w`` can satisfy in general."""
+    from .matching import maximum_matching
+    sp = ca.jacobian_sparsity(g, w)
+    rows_of, cols_of = sp.get_triplet()
+    rows = [[] for _ in range(g.numel())]
+    for r, c in zip(rows_of, cols_of):
+        rows[r].append(c)
+    matched = maximum_matching(rows, w.numel())
+    return [i for i in range(g.numel()) if i not in matched]
+
+
+def _row_name(csys, k):
+    """Row ``k`` of ``[ode; alg]`` as a message names it."""
+    s = csys.info
+    if k < csys.nx:
+        return f"der({s.x_paths[k]})"
+    origins = getattr(s, "alg_origins", None) or []
+    j = k - csys.nx
+    return origins[j].describe() if j < len(origins) else f"algebraic equation {j}"
