@@ -72,7 +72,6 @@ def as_equations(items, where):
                 item = ca.SX(item)
             if item.is_scalar():
                 e = Equation(item.dep(0), item.dep(1)) if item.is_op(ca.OP_EQ) else Equation(item)
-
             else:
                 out.extend(as_equations([item[i] for i in range(item.numel())], where))
                 continue
@@ -298,19 +297,20 @@ class Component:
         object.__setattr__(self, name, decl.sym)
 
     def _check_free(self, name):
-        if "parameters" not in self.__dict__:
-            raise ModelDefinitionError(
-                f"{type(self).__name__}: a declaration before Component.__init__ ran",
-                hint="call super().__init__(name) first in __init__")
+        # (before Component.__init__ ran, __getattr__ refuses the tables read here)
         if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
             # a dot would pass for a path ("port.T" read as the port's temperature)
             raise ModelDefinitionError(f"{self.label}: {name!r} is not a valid name",
                                        hint="use letters, digits and underscores, not "
                                             "starting with a digit")
-        if name in self.parameters or name in self.variables or name in self.ports \
-                or name in self.children or name in self.discretes:
+        if self._declares(name) or name in self.children:
             raise ModelDefinitionError(f"{self.label}: '{name}' is declared twice",
                                        hint="give each parameter, variable and port its own name")
+
+    def _declares(self, name):
+        """Is ``name`` one of this component's parameters, variables, discretes or ports?"""
+        return name in self.parameters or name in self.variables or name in self.ports \
+            or name in self.discretes
 
     def __setattr__(self, name, value):
         # one isinstance for the common case (a number, a symbol, a medium...)
@@ -331,8 +331,7 @@ class Component:
                     raise ModelDefinitionError(
                         f"{self.label}: a subcomponent named {name!r} is placed already",
                         hint="give each subcomponent its own name")
-                if name in self.parameters or name in self.variables \
-                        or name in self.ports or name in self.discretes:
+                if self._declares(name):
                     raise ModelDefinitionError(
                         f"{self.label}: {name!r} is a declared parameter, variable or port; "
                         "a subcomponent cannot take its name",

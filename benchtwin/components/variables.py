@@ -106,7 +106,7 @@ class Parameter(Declaration):
     def value(self, value):
         self._value = value
         # a build cached on the system holds the old value: it is made again
-        if self.owner is not None and "_revision" in getattr(self.owner, "__dict__", {}):
+        if self.owner is not None:
             from .component import changed  # late: component imports this module
             changed(self.owner)
 

@@ -448,9 +448,6 @@ class Simulator:
             raise InputError(f"t0 ({t0}) and t_end ({t_end}) must be finite numbers of seconds")
         if not t_end > t0:
             raise InputError(f"t_end ({t_end}) must be after t0 ({t0})")
-        if dt is not None and not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"dt must be a positive number of seconds, got {dt}",
-                             hint="give the output interval in s, or t=[...] for the times")
         n = int(round((t_end - t0) / dt)) if dt else 500
         if n > MAX_OUTPUT_POINTS:
             raise InputError(

@@ -64,13 +64,9 @@ def steady_state(csys, p, u, t=0.0, x_guess=None, z_guess=None, tol=1e-8):
 def _unmatched_rows(g, w):
     """Rows of ``g`` that a maximum matching of its sparsity in ``w`` leaves without an
     unknown: the equations no solution for ``w`` can satisfy in general."""
+    from .incidence import incidence
     from .matching import maximum_matching
-    sp = ca.jacobian_sparsity(g, w)
-    rows_of, cols_of = sp.get_triplet()
-    rows = [[] for _ in range(g.numel())]
-    for r, c in zip(rows_of, cols_of):
-        rows[r].append(c)
-    matched = maximum_matching(rows, w.numel())
+    matched = maximum_matching(incidence(ca.vertsplit(g), ca.vertsplit(w)), w.numel())
     return [i for i in range(g.numel()) if i not in matched]
 
 
