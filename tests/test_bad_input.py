@@ -194,6 +194,41 @@ def test_equations_with_symbols_the_system_does_not_declare_name_them():
         assert "used in: u: 0 = " in str(info.value)  # the equation, with its component
 
 
+def test_messages_name_a_renamed_component_by_its_place_not_its_constructor_name():
+    # a symbol keeps the name it was made with ('tank.T'); the attribute renamed the part
+    import casadi as ca
+
+    from benchtwin.errors import ModelDefinitionError
+
+    class Tank(bt.Component):
+        def __init__(self, name="tank"):
+            super().__init__(name)
+            self.T = self.variable("T", start=300.0, unit="K")
+            self.k = self.parameter("k", 1.0, unit="1/s")
+
+        def equations(self):
+            return [bt.der(self.T) == -self.k * self.T + ca.SX.sym("stray")]
+
+    s = bt.Component("s")
+    s.hot = Tank()
+    with pytest.raises(ModelDefinitionError) as info:
+        bt.build(s)
+    text = str(info.value)
+    assert "hot: 0 = (der(hot.T)-(stray-(hot.k*hot.T)))" in text, text
+    assert "tank" not in text
+    # two parts built under one default name: their symbols share a name, not a path
+    two = bt.Component("two")
+    two.a, two.b = HeatCapacitor("c", C=5.0), HeatCapacitor("c", C=5.0)
+    two.g = ThermalConductor("g", G=1.0)
+    bt.connect(two.a.port, two.g.port_a)
+    bt.connect(two.g.port_b, two.b.port)
+    texts = {e.describe() for e in bt.flatten(two).equations}
+    assert "b: 0 = ((b.C*der(b.T))-b.port.Q_flow)" in texts
+    assert "connect(b.port, g.port_b) (T equal): 0 = (g.port_b.T-b.port.T)" in texts
+    from benchtwin.components.variables import expression_text
+    assert expression_text(two.a.T - two.b.T) == "(a.T-b.T)"  # both symbols named c.T
+
+
 def test_simulate_arguments_of_the_wrong_kind_are_named():
     s = rc()
     with pytest.raises(InputError, match="takes a Component or a CompiledSystem, got str"):

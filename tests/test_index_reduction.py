@@ -119,7 +119,7 @@ def test_pendulum_report_and_index_one():
     assert rep["index"] == 3
     times = {d["equation"].split(": 0 = ")[1]: d["times"] for d in rep["differentiated"]}
     assert times == {"((sq(pend.x)+sq(pend.y))-sq(pend.L))": 2,
-                     "(pend.d_x-pend.vx)": 1, "(pend.d_y-pend.vy)": 1}
+                     "(der(pend.x)-pend.vx)": 1, "(der(pend.y)-pend.vy)": 1}
     # two degrees of freedom: one position and one velocity stay states; at 30 degrees
     # |y| > |x|, so y is the one computed from the constraint
     assert rep["states"] == ["pend.x", "pend.vx"]

@@ -7,6 +7,7 @@ again from the symbol through a registry, so ``der(self.T)`` and
 """
 
 import math
+import re
 
 import casadi as ca
 
@@ -31,6 +32,38 @@ def lookup(symbol):
         return _by_hash.get(symbol.element_hash())
     except RuntimeError:  # not a scalar
         return None
+
+
+def symbol_path(sym, decl=None):
+    """The name of a scalar symbol for people: its declaration's path (``mass.T``),
+    ``der(mass.T)`` for a derivative; a symbol benchtwin did not declare keeps its name."""
+    decl = decl or lookup(sym)
+    if decl is None:
+        return str(sym)
+    if isinstance(decl, DerivativeOf):
+        p = decl.of.path or decl.of.name
+        return f"der({p})" if decl.order == 1 else f"der{decl.order}({p})"
+    return decl.path or decl.name
+
+
+def expression_text(expr):
+    """Text of the scalar expression ``expr`` with its symbols named by
+    :func:`symbol_path`. A symbol's own name holds the component name given at
+    construction; the attribute a parent put it under may have renamed it since."""
+    paths = {}
+    for sym in ca.symvar(expr):
+        path = symbol_path(sym)
+        if paths.setdefault(sym.name(), path) != path:
+            # two symbols of one name (two parts built under one default name): only a
+            # substitution tells them apart (three times slower than the renaming below)
+            syms = ca.symvar(expr)
+            stand_ins = [ca.SX.sym(symbol_path(s)) for s in syms]
+            return str(ca.substitute([ca.SX(expr)], syms, stand_ins)[0])
+    return _NAME.sub(lambda m: paths.get(m.group(0), m.group(0)), str(expr))
+
+
+#: a symbol's name in CasADi's printing (numbers start with a digit, shared terms with @)
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*")
 
 
 class Declaration:

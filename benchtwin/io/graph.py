@@ -23,11 +23,11 @@ import casadi as ca
 import networkx as nx
 
 from ..components.ports import SignalPort
-from ..components.variables import DerivativeOf, Discrete, derivative_symbol, lookup, time
+from ..components.variables import (DerivativeOf, Discrete, derivative_symbol, lookup,
+                                    symbol_path, time)
 from ..solver.blt import blt
 from ..solver.incidence import incidence
 from ..solver.matching import maximum_matching
-from ..solver.structure import describe_symbol
 
 FORMATS = ("graphml", "dot", "json")
 
@@ -168,7 +168,7 @@ def block_unknowns(sdae):
             out.append(v.sym)
             taken.add(h)
     extra = [s for h, s in used.items() if h not in taken and h not in given]
-    extra.sort(key=describe_symbol)  # derivatives introduced by index reduction
+    extra.sort(key=symbol_path)  # derivatives introduced by index reduction
     return out + extra
 
 
@@ -202,7 +202,7 @@ def _blocks_fit(rows, blocks, n):
 
 def _variable_attrs(sym):
     decl = lookup(sym)
-    path = describe_symbol(sym, decl)
+    path = symbol_path(sym, decl)
     if isinstance(decl, DerivativeOf):
         base = decl.of
         unit = base.unit + ("/s" if decl.order == 1 else f"/s{decl.order}")

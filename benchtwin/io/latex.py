@@ -20,7 +20,7 @@ import sympy as sp
 from sympy.core.relational import Relational
 from sympy.logic.boolalg import BooleanAtom, BooleanFunction
 
-from ..components.variables import DerivativeOf, lookup, time
+from ..components.variables import symbol_path
 from ..solver.flatten import flatten
 
 #: sympy values that are truth values (a sympy Symbol is also a Boolean, so not that)
@@ -32,29 +32,9 @@ GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "
          "Sigma", "Phi", "Psi", "Omega"}
 
 TIME = sp.Symbol("time")
-_TIME_HASH = time.element_hash()
 
 
 # -- SX -> sympy ------------------------------------------------------------------
-def symbol_path(sym):
-    """The name a scalar SX symbol gets in sympy: its path.
-
-    Variables and parameters give their path (``mass.T``), derivatives
-    ``der(mass.T)``, external inputs keep ``u:path`` (so the input and the
-    signal variable it drives stay distinct), time is ``time``; a symbol
-    benchtwin did not declare keeps its CasADi name.
-    """
-    if sym.element_hash() == _TIME_HASH:
-        return "time"
-    decl = lookup(sym)
-    if decl is None:
-        return sym.name()
-    if isinstance(decl, DerivativeOf):
-        p = decl.of.path or decl.of.name
-        return f"der({p})" if decl.order == 1 else f"der{decl.order}({p})"
-    return decl.path or decl.name
-
-
 def to_sympy(expr, symbol=None):
     """Convert a scalar CasADi SX expression to a sympy expression.
 

@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from ..components.gcpause import gc_paused
-from ..components.variables import time
+from ..components.variables import symbol_path, time
 from ..errors import InputError, ModelDefinitionError, ParameterRangeError
 from .buffers import call_into_numpy
 from .like_terms import collect_like_terms
@@ -324,11 +324,10 @@ class CompiledSystem:
             pk = [phash[ca.SX(k).element_hash()] for k in ev.update]
             xk = [xhash.get(ca.SX(k).element_hash()) for k in ev.reinit]
             if None in xk:
-                from .structure import describe_symbol  # only for the message
                 k = list(ev.reinit)[xk.index(None)]
                 raise ModelDefinitionError(
                     f"{ev.origin}: the event {ev.label or ev.condition} reinitializes "
-                    f"{describe_symbol(ca.SX(k))}, which is not a state of the system "
+                    f"{symbol_path(ca.SX(k))}, which is not a state of the system "
                     "(structure made it algebraic)",
                     hint="reinit() sets states, variables whose der() is taken; set an "
                          "algebraic variable through the equations, or a discrete one by update")

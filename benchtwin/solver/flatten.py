@@ -17,7 +17,7 @@ from time import perf_counter
 import casadi as ca
 
 from ..components.ports import SignalPort
-from ..components.variables import Variable
+from ..components.variables import Variable, expression_text
 from ..errors import ConnectionError_
 from ..components.gcpause import gc_paused
 from .templates import Pending, equations_of, instream_streams, materialize, replay_bound
@@ -38,7 +38,7 @@ class FlatEquation:
 
     def describe(self):
         lab = f" ({self.label})" if self.label else ""
-        return f"{self.origin}{lab}: 0 = {self.residual}"
+        return f"{self.origin}{lab}: 0 = {expression_text(self.residual)}"
 
 
 @dataclass

@@ -33,13 +33,13 @@ from dataclasses import dataclass, field
 import casadi as ca
 
 from ..components.variables import (DerivativeOf, Discrete, Parameter, Variable,
-                                    derivative_symbol, lookup, time)
+                                    derivative_symbol, expression_text, lookup, symbol_path,
+                                    time)
 from ..errors import StructuralError
 from .dummy_derivatives import select_dummies
 from .flatten import FlatEquation
 from .incidence import incidence
 from .matching import maximum_matching
-from .structure import describe_symbol
 
 #: an equation differentiated more often than this means a model error, not a high index
 MAX_DIFFERENTIATIONS = 20
@@ -322,7 +322,7 @@ def reduce_index(equations, states, algebraic, flat):
             tiers[j] = _tier(base, r, k0)
     dummies, levels = select_dummies(
         pr, [e.residual for e in eqs], var_syms, tiers, _start_point(flat),
-        name=lambda j: describe_symbol(var_syms[j]), eq_name=lambda i: _eq_name(eqs[i]))
+        name=lambda j: symbol_path(var_syms[j]), eq_name=lambda i: _eq_name(eqs[i]))
     dummy_set = set(dummies)
 
     kept, state_ders, alg, dummy_states = [], [], [], []
@@ -351,9 +351,9 @@ def reduce_index(equations, states, algebraic, flat):
         "index": 1 + max(times),
         "differentiated": [{"equation": _eq_name(equations[i]), "times": n}
                            for i in range(n_eqs) if (n := pr.times_differentiated(i))],
-        "states": [describe_symbol(var_syms[j]) for j in kept],
-        "dummy_derivatives": [describe_symbol(var_syms[j]) for j in dummies],
-        "dummy_states": [describe_symbol(var_syms[j]) for j in dummy_states],
+        "states": [symbol_path(var_syms[j]) for j in kept],
+        "dummy_derivatives": [symbol_path(var_syms[j]) for j in dummies],
+        "dummy_states": [symbol_path(var_syms[j]) for j in dummy_states],
         "levels": levels,
         "selection_point": "start values",
     }
@@ -463,7 +463,7 @@ def _derived_origin(base, n):
 
 
 def _eq_name(e, width=70):
-    text = str(e.residual)
+    text = expression_text(e.residual)
     if len(text) > width:
         text = text[:width - 3] + "..."
     lab = f" ({e.label})" if e.label else ""

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..components.variables import DerivativeOf, declares_potential, derivative_symbol, lookup
+from ..components.variables import (DerivativeOf, declares_potential, derivative_symbol,
+                                    lookup, symbol_path)
 from ..errors import InitialValueWarning, StructuralError
 from .alias import find_aliases
 from ..components.gcpause import gc_paused
@@ -109,16 +110,6 @@ LINEAR_FORMS = True
 
 #: largest algebraic loop solved symbolically when it is linear with parameter coefficients
 MAX_LINEAR_BLOCK = 6
-
-
-def describe_symbol(sym, decl=None):
-    decl = decl or lookup(sym)
-    if decl is None:
-        return str(sym)
-    if isinstance(decl, DerivativeOf):
-        p = decl.of.path or decl.of.name
-        return f"der({p})" if decl.order == 1 else f"der{decl.order}({p})"
-    return decl.path or decl.name
 
 
 class _Laps:
@@ -404,7 +395,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
         units[v.path] = v.unit
     for s in states:
         ds = derivative_symbol(s)
-        name = f"der({describe_symbol(s.sym, s)})"
+        name = f"der({symbol_path(s.sym, s)})"
         paths.append(name)
         exprs.append(ds)
         hashes.append(lookup(ds).h)
@@ -454,8 +445,8 @@ def structure(flat, merge_common=None, keep_potentials=False):
 
     p_values = np.array([p.value for p in flat.parameters] + [d.start for d in flat.discretes])
     return StructuredDAE(
-        name=flat.name, x=x, x_paths=[describe_symbol(s) for s in x], x_start=x_start,
-        x_nominal=np.abs(x_nom), z=z, z_paths=[describe_symbol(s) for s in z],
+        name=flat.name, x=x, x_paths=[symbol_path(s) for s in x], x_start=x_start,
+        x_nominal=np.abs(x_nom), z=z, z_paths=[symbol_path(s) for s in z],
         z_start=z_start, z_nominal=np.abs(z_nom),
         p=param_syms, p_paths=[p.path for p in flat.parameters] + [d.path for d in flat.discretes],
         p_values=p_values, n_parameters=len(flat.parameters),
