@@ -22,6 +22,7 @@ import inspect
 import math
 import os
 import sys
+import warnings
 
 from .errors import BenchtwinError, InputError
 
@@ -38,7 +39,9 @@ def main(argv=None):
         parser.print_help(sys.stderr)
         return 2
     try:
-        return args.func(args) or 0
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_printer(args.command)
+            return args.func(args) or 0
     except BenchtwinError as exc:
         if args.traceback:
             raise
@@ -65,6 +68,23 @@ def main(argv=None):
         print(f"benchtwin {args.command}: unexpected error: {type(exc).__name__}: {first} "
               "(run with --traceback for details)", file=sys.stderr)
         return 1
+
+
+def _warning_printer(command):
+    """benchtwin's own warnings as one line each on stderr, ``benchtwin CMD: warning: ...``
+    (not Python's file:line form, which points into benchtwin); others as Python prints them."""
+    python_printer = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if category.__module__.startswith("benchtwin") or \
+                os.path.dirname(os.path.abspath(filename)).startswith(_PACKAGE_DIR):
+            print(f"benchtwin {command}: warning: {message}", file=file or sys.stderr)
+        else:
+            python_printer(message, category, filename, lineno, file, line)
+    return show
+
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
 
 
 def _message(exc):

@@ -103,6 +103,11 @@ class NaNWarning(UserWarning):
     square root or logarithm of a negative number) where the integrator does not look."""
 
 
+class NegativePressureWarning(UserWarning):
+    """A steady network has junctions with a demand whose head is below their elevation:
+    the supply cannot lift the water there (EPANET's warning 6, "Negative pressures")."""
+
+
 class InputError(BenchtwinError, ValueError):
     """Inputs or parameters given to a simulation are wrong."""
 

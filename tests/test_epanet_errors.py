@@ -8,10 +8,12 @@ refusal is made on those final statuses, not on the file's. Cut-off
 junctions without demand keep EPANET's heads (``test_epanet``, isolated.inp).
 """
 
+import warnings
+
 import pytest
 
 from benchtwin.cli import main
-from benchtwin.errors import DataFileError
+from benchtwin.errors import DataFileError, NegativePressureWarning
 from benchtwin.io.epanet import build_network, solve_steady
 from benchtwin.io.epanet_parser import read_inp
 
@@ -129,7 +131,8 @@ def test_empty_tank_cuts_off_a_demand(tmp_path):
 def test_emitter_supplies_a_cut_off_demand(tmp_path):
     # the emitter joins J2 to the atmosphere at its elevation: it draws the
     # 2 L/s in at q = 0.5 p^0.5 L/s, p = -16 m (EPANET: head -3.9992 m)
-    result = solve_steady(cut_off(tmp_path, extra="[EMITTERS]\n J2 0.5\n"))
+    with pytest.warns(NegativePressureWarning, match=r"J2 \(-16 m\)"):  # as EPANET warns
+        result = solve_steady(cut_off(tmp_path, extra="[EMITTERS]\n J2 0.5\n"))
     assert result.heads["J2"] == pytest.approx(12.0 - 16.0, abs=2e-3)
     assert result.emitter_flows["J2"] == pytest.approx(-2e-3, rel=1e-3)
 
@@ -168,3 +171,51 @@ def test_pump_curve_not_falling_names_file_line_pump_and_curve(tmp_path, pump, c
         assert err.value.path == path and err.value.line == 6
         assert msg.startswith(f"[BT401] {path}:6: pump PU1: {where}")
         assert "EPANET error 227" in msg and msg.count("fix:") == 1
+
+
+# -- demands the supply cannot lift -------------------------------------------------------------
+
+#: 400 L/s through 150 mm pipes: J1 and J2 end far below their elevations; J3 has no demand
+OVERDRAWN = """[JUNCTIONS]
+ J1 10 1.0
+ J2 12 {demand}
+ J3 11 0
+[RESERVOIRS]
+ R1 50
+[PIPES]
+ P1 R1 J1 100 200 100
+ P2 J1 J2 150 150 100
+ P3 J2 J3 150 150 100
+[OPTIONS]
+ Units LPS
+[END]
+"""
+
+
+def test_junctions_with_a_demand_below_their_elevation_are_warned_of(tmp_path):
+    path = write(tmp_path, OVERDRAWN.format(demand="400"))
+    with pytest.warns(NegativePressureWarning) as record:
+        result = solve_steady(path)
+    msg = str(record[0].message)
+    # EPANET's rule (head below elevation, demand above zero), lowest pressure first, in m
+    p1, p2 = result.heads["J1"] - 10.0, result.heads["J2"] - 12.0
+    assert p2 < p1 < 0.0
+    assert f"at 2 junctions with a demand: J2 ({p2:.4g} m), J1 ({p1:.4g} m);" in msg
+    assert result.heads["J3"] < 11.0 and "J3" not in msg  # no demand: EPANET does not warn
+    assert msg.startswith(path)
+
+
+def test_a_network_that_supplies_its_demands_is_not_warned_of(tmp_path):
+    path = write(tmp_path, OVERDRAWN.format(demand="4"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = solve_steady(path)
+    assert min(result.heads[j] - z for j, z in (("J1", 10), ("J2", 12), ("J3", 11))) > 0.0
+
+
+def test_the_command_line_prints_the_warning_on_one_line_and_succeeds(tmp_path, capsys):
+    path, out = write(tmp_path, OVERDRAWN.format(demand="400")), tmp_path / "out.json"
+    assert main(["steady", path, "--json", str(out)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("benchtwin steady: warning: " + path)
+    assert out.exists()

@@ -24,10 +24,11 @@ import math
 import os
 import re
 import time as _clock
+import warnings
 from dataclasses import dataclass, field
 
 from ..components import Component, connect
-from ..errors import DataFileError, ModelDefinitionError
+from ..errors import DataFileError, ModelDefinitionError, NegativePressureWarning
 from ..library.hydraulic import (ACTIVE, CLOSED, FCV, GPV, OPEN, PBV, PRV, PSV, TCV, Emitter,
                                  Fluid, Junction, PiecewiseCurve, Pipe, PowerCurve, Pump,
                                  Reservoir, Tank)
@@ -334,10 +335,41 @@ def solve_steady(inp, t=0.0):
                        max_check=int(opts.get("MAXCHECK", 10)),
                        damp_limit=opts.get("DAMPLIMIT", 0.0))
     _refuse_unsupplied(model, solver, sol)
+    _warn_negative_pressures(model, sol)
     clock.append(_clock.perf_counter())
     names = ("read", "build", "compile", "solve")
     timings = {n: b - a for n, a, b in zip(names, clock, clock[1:])}
     return SteadyResult(sol.heads, sol.flows, sol.statuses, timings, sol, model, solver)
+
+
+#: junctions named in the warning of negative pressures (the rest are counted)
+NAMED_LOW = 5
+#: how the file's pressure unit is printed
+PRESSURE_UNIT = {"PSI": "psi", "KPA": "kPa", "METERS": "m"}
+
+
+def _warn_negative_pressures(model, sol):
+    """Warn of junctions with a demand whose head is below their elevation, as EPANET
+    does (``writehydwarn``, warning 6: a head under the elevation and a demand above
+    zero), but naming them and their pressures, lowest first."""
+    inp = model.inp
+    low = []
+    for jid, j in inp.junctions.items():
+        head = sol.heads[jid]
+        if head < j.elevation and model.system.nodes[jid].parameters["demand"].value > 0.0:
+            low.append((head - j.elevation, jid))
+    if not low:
+        return
+    low.sort()
+    u = inp.units
+    unit = PRESSURE_UNIT[u.pressure_units]
+    named = ", ".join(f"{jid} ({dh / u.pressure:.4g} {unit})"
+                      for dh, jid in low[:NAMED_LOW])
+    more = f" and {len(low) - NAMED_LOW} more" if len(low) > NAMED_LOW else ""
+    warnings.warn(f"{inp.path}: negative pressure at {len(low)} junction"
+                  f"{'s' if len(low) > 1 else ''} with a demand: {named}{more}; the supply "
+                  "cannot lift the demand there (EPANET warns of this too): check the demands, "
+                  "the elevations and the pumps' heads", NegativePressureWarning, stacklevel=3)
 
 
 #: why a link the status rules closed is closed, by status name
