@@ -143,6 +143,27 @@ def test_unused_column_is_accepted_and_named(tmp_path, coast, monkeypatch):
             discover("engine_coastdown", path, workers=1)
 
 
+def test_discover_builds_and_compiles_the_system_once(tmp_path, cooling, monkeypatch):
+    # the columns checked before the probe and the probe itself map onto one build
+    import benchtwin
+    import benchtwin.discovery.workflow as wf
+
+    class Reached(Exception):
+        pass
+
+    def run(self):
+        raise Reached
+
+    builds = []
+    original = benchtwin.build
+    monkeypatch.setattr(benchtwin, "build", lambda system, **kw: builds.append(system)
+                        or original(system, **kw))
+    monkeypatch.setattr(wf.Workflow, "run", run)
+    with pytest.raises(Reached):
+        discover("cooling_loop", broken(tmp_path, cooling), workers=1)
+    assert len(builds) == 1
+
+
 def test_probe_lets_a_bad_sample_through(cooling, coast):
     # make_subject called directly, on rows nobody checked: the error of the bad rows,
     # not "none of the columns could be matched"

@@ -77,10 +77,11 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     prof = profile if profile is not None else profile_for(name, module)
     # the columns the probe simulation of make_subject reads are checked first, in the
     # whole file: a bad cell is reported by read_measurement (file, line, column)
-    time_column, ins, outs = known_columns(module, name, columns, mapping, prof, path)
-    checked = read_measurement(data, ins, outs, time_column)
-    sample = {time_column: checked.t[:200], **{c: v[:200] for c, v in checked.inputs.items()}}
-    subject = make_subject(module, name, columns, mapping, prof, sample, path)
+    known = known_columns(module, name, columns, mapping, prof, path)
+    checked = read_measurement(data, known.inputs, known.outputs, known.time_column)
+    sample = {known.time_column: checked.t[:200],
+              **{c: v[:200] for c, v in checked.inputs.items()}}
+    subject = make_subject(module, name, columns, mapping, prof, sample, path, known=known)
     if subject.unused:
         these = "columns" if len(subject.unused) > 1 else "column"
         warnings.warn(f"{path or 'the data'}: {these} {', '.join(subject.unused)} "

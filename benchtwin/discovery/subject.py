@@ -111,7 +111,8 @@ def parse_mapping(mapping):
     return out
 
 
-def make_subject(module, name, columns, mapping=None, profile=None, sample=None, path=None):
+def make_subject(module, name, columns, mapping=None, profile=None, sample=None, path=None,
+                 known=None):
     """Map the CSV ``columns`` onto ``module``'s system.
 
     Parameters
@@ -129,6 +130,9 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None,
         ``uncertain`` (list of Free), ``effects`` (ids), ``options``.
     path : str, optional
         The data file, for messages.
+    known : KnownColumns, optional
+        What :func:`known_columns` returned for the same arguments: its build is
+        reused (the system is built and compiled once).
 
     Returns
     -------
@@ -143,8 +147,9 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None,
         matched to a variable; the message names the file and its header.
     """
     profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
-    time_column, csys, inputs, outputs = _map_columns(module, name, columns, mapping, profile,
-                                                      path)
+    known = known or known_columns(module, name, columns, mapping, profile, path)
+    time_column, csys = known.time_column, known.csys
+    inputs, outputs = list(known.input_channels), list(known.output_channels)
     used = {ch.column for ch in inputs + outputs}
     rest = [c for c in columns if c not in used and c != time_column]
     if rest and callable(getattr(module, "table", None)):
@@ -161,6 +166,24 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None,
                    unused)
 
 
+@dataclass
+class KnownColumns:
+    """The columns mapped without a simulation, and the compiled system they map onto."""
+
+    time_column: str
+    csys: object
+    input_channels: list
+    output_channels: list
+
+    @property
+    def inputs(self):
+        return [ch.column for ch in self.input_channels]
+
+    @property
+    def outputs(self):
+        return [ch.column for ch in self.output_channels]
+
+
 def known_columns(module, name, columns, mapping=None, profile=None, path=None):
     """The columns :func:`make_subject` maps without a simulation: time, inputs, outputs.
 
@@ -171,13 +194,12 @@ def known_columns(module, name, columns, mapping=None, profile=None, path=None):
 
     Returns
     -------
-    time_column : str
-    inputs, outputs : list of str
+    KnownColumns
+        ``time_column``, ``inputs`` and ``outputs`` (column names); pass it to
+        :func:`make_subject` as ``known`` to reuse its build.
     """
     profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
-    time_column, _, inputs, outputs = _map_columns(module, name, columns, mapping, profile,
-                                                   path)
-    return time_column, [ch.column for ch in inputs], [ch.column for ch in outputs]
+    return KnownColumns(*_map_columns(module, name, columns, mapping, profile, path))
 
 
 def _map_columns(module, name, columns, mapping, profile, path):
