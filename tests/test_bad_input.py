@@ -407,3 +407,11 @@ def test_a_steady_state_that_does_not_exist_names_the_worst_row():
     with pytest.raises(InitializationError, match=r"worst: der\(c\.x\) = -"):
         bt.steady_state(s)
     assert bt.steady_state(rc())["mass.T"] == pytest.approx(300.0)
+
+
+def test_a_result_is_read_by_variable_path():
+    res = bt.simulate(rc(), 5.0, dt=0.5)
+    with pytest.raises(TypeError, match="indexed by variable path, as res"):
+        res[3]  # gave "unsupported operand type(s) for +: 'int' and 'str'"
+    with pytest.raises(InputError, match="plot.. needs the variables to plot"):
+        res.plot()  # drew empty axes, and matplotlib warned of a legend without labels

@@ -30,6 +30,9 @@ class Result:
         return self._index_map
 
     def __getitem__(self, path):
+        if not isinstance(path, str):
+            raise TypeError(f"a result is indexed by variable path, as res['mass.T'], not by "
+                            f"{type(path).__name__} {path!r}; res.paths lists them")
         if path in ("time", "t"):
             return self.t
         if path in self._direct:
@@ -60,6 +63,11 @@ class Result:
 
     def plot(self, *paths, ax=None, **kw):
         """Plot the named variables against time; returns the matplotlib axes."""
+        if not paths:
+            from ..errors import InputError
+            raise InputError("plot() needs the variables to plot",
+                             hint="name them, as res.plot('mass.T', 'mass.port.T'); res.paths "
+                                  "lists them")
         import matplotlib.pyplot as plt
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 4))
