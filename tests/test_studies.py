@@ -162,3 +162,45 @@ def test_cooling_loop_monte_carlo_same_everywhere():
     assert inline["T_engine_end"].corr(inline["radiator.UA"], method="spearman") < -0.1
     # flow depends on pump head only: Q^2 (kH + K_loop / (rho g)) = H0 (n/n0)^2
     assert inline["Q_end"].corr(inline["pump.H0"], method="spearman") > 0.99
+
+
+@pytest.mark.parametrize("kw, words", [
+    # each would have failed every case alike, reported only in the results table
+    ({"cases": grid(**{"wall.Gx": [1.0, 2.0]})},
+     "case column 'wall.Gx' is neither a parameter nor an input of the system; did you mean "
+     "wall.G"),
+    ({"metrics": {"T": "mass.Tx"}}, "metric 'T': no variable 'mass.Tx' in the system's results; "
+                                    "did you mean mass.T"),
+    ({"signals": ["mass.Tx"]}, "signal: no variable 'mass.Tx'"),
+    ({"t_end": None}, "t_end must be numbers of seconds"),
+    ({"dt": 0.0}, "dt must be a positive number"),
+    ({"cases": pd.DataFrame({"wall.G": [1.0, "fast"]})}, "case 1: wall.G is 'fast', not a number"),
+])
+def test_a_study_that_would_fail_every_case_is_refused_before_it_runs(kw, words):
+    from benchtwin.errors import InputError
+    args = {"cases": grid(**{"wall.G": [1.0, 2.0]}), "t_end": 5.0, "dt": 0.5,
+            "metrics": {"T": "mass.T"}, **kw}
+    with pytest.raises(InputError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        Study(thermal_rc.build(), **args)
+
+
+def test_an_inputs_function_may_read_columns_that_are_not_parameters():
+    # the column is a scale the function turns into an input's value
+    from benchtwin.studies import table
+    study = Study(thermal_rc.build(), table([{"wall.G": 2.0, "anything": 1.0}]), t_end=5.0,
+                  dt=0.5, inputs=_no_inputs, metrics={"T": "mass.T"})
+    assert study.run("inline", progress=False)["status"].tolist() == ["ok"]
+
+
+def _no_inputs(values):
+    return {}
+
+
+def test_case_values_that_are_not_numbers_are_named():
+    from benchtwin.errors import InputError
+    with pytest.raises(InputError, match="the values of wall.G must be numbers, got a"):
+        grid(**{"wall.G": ["a"]})
+    with pytest.raises(InputError, match="standard deviation of wall.G cannot be negative"):
+        random_draws(3, 1, **{"wall.G": ("normal", 1.0, -1.0)})
+    with pytest.raises(InputError, match="high > low"):
+        latin_hypercube(3, 1, **{"wall.G": (2.0, 1.0)})

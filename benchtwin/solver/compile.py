@@ -401,6 +401,12 @@ class CompiledSystem:
                                np.asarray(u_b, dtype=float).ravel(), [t0, span]])
 
     @property
+    def result_paths(self):
+        """Every path a :class:`~benchtwin.solver.results.Result` of this system holds: the
+        computed variables, then the inputs and the parameters."""
+        return self.output_paths + self.info.u_paths + self.info.p_paths
+
+    @property
     def nd(self):
         """Number of hoisted parameter subexpressions (see :data:`HOIST_PARAMETERS`)."""
         return self.derived.numel_out(0)

@@ -41,7 +41,7 @@ class Result:
             k = self._index()[path]
         except KeyError:
             raise KeyError(f"no variable {path!r} in the result"
-                           + _suggestions(path, self.paths)) from None
+                           + did_you_mean(path, self.paths)) from None
         if callable(self._values):
             self._values = np.asarray(self._values())
             _warn_of_nan(self._values, self.paths, self.t)
@@ -96,7 +96,7 @@ def _warn_of_nan(values, paths, t):
                   "root or logarithm of a negative number?)", NaNWarning, stacklevel=3)
 
 
-def _suggestions(path, paths):
+def did_you_mean(path, paths):
     """'; did you mean ...?' for a path not in ``paths``: a component's own variables
     when ``path`` names a component, else the closest spellings (or '')."""
     inside = [p for p in paths if p.startswith(path + ".")]

@@ -34,7 +34,7 @@ MAX_OUTPUT_POINTS = 10_000_000
 BOUND_SLACK = 1e-4
 
 
-def _check_positive(**values):
+def check_positive(**values):
     """Raise :class:`InputError` naming the first of ``values`` (None: not given) that is
     not a positive finite number; IDAS and CVODES refuse them deep inside CasADi."""
     for name, value in values.items():
@@ -136,7 +136,7 @@ class Simulator:
         unknowns (``structure(..., keep_potentials=True)``) and the run repeated with a
         :class:`RebuildWarning`; runs at that tolerance or tighter then use it directly.
         """
-        _check_positive(rtol=rtol, atol=atol, dt=dt, max_step=max_step)
+        check_positive(rtol=rtol, atol=atol, dt=dt, max_step=max_step)
         if not float(rtol) < 1.0:  # a relative tolerance of 100 % or more tests nothing
             raise InputError(f"rtol must be below 1, got {rtol!r}",
                              hint="a relative tolerance: 1e-6 to 1e-10 are usual")
@@ -202,7 +202,7 @@ class Simulator:
                   method):
         wall = _clock.perf_counter()
         self._method = method  # the event locator integrates with the same method
-        grid = self._grid(t0, t_end, dt, t)
+        grid = self.output_times(t0, t_end, dt, t)
         signals = make_signals(self.s.u_paths, inputs, self.s.u_start, grid)
         p = self.parameter_vector(params)
         x = self.s.x_start.copy()
@@ -305,7 +305,7 @@ class Simulator:
         direct.update(zip(self.s.u_paths, U))
         direct.update(zip(self.s.p_paths, P))
         return Result(grid, lambda: self._outputs(X, Z, P, U, grid),
-                      self.c.output_paths + self.s.u_paths + self.s.p_paths,
+                      self.c.result_paths,
                       dict(self.s.units), dict(zip(self.s.p_paths, p)), report, events, stats,
                       direct=direct)
 
@@ -420,7 +420,10 @@ class Simulator:
         return bounds, (a_x, a_z, offset), lo, hi, bool(computed), f
 
     @staticmethod
-    def _grid(t0, t_end, dt, t):
+    def output_times(t0, t_end, dt, t):
+        """The output grid (s) of a run from ``t0`` to ``t_end`` every ``dt`` (500 intervals
+        without it), or the times ``t``; raises :class:`InputError` for a horizon or times
+        that cannot be run."""
         if t is not None:
             try:
                 g = np.asarray(t, dtype=float)

@@ -18,7 +18,7 @@ def grid(**axes):
     if not axes:
         raise InputError("grid() needs at least one axis, e.g. grid(**{'pipe.K': [1e4, 2e4]})")
     names = list(axes)
-    rows = list(itertools.product(*[np.atleast_1d(axes[n]) for n in names]))
+    rows = list(itertools.product(*[_numbers(n, np.atleast_1d(axes[n])) for n in names]))
     return _frame(rows, names)
 
 
@@ -46,7 +46,11 @@ def random_draws(n, seed, **distributions):
         spec = distributions[name]
         kind = spec[0] if isinstance(spec, tuple) else None
         if kind == "normal":
-            cols.append(rng.normal(spec[1], spec[2], n))
+            mean, std = _numbers(name, spec[1:3])
+            if not std >= 0:
+                raise InputError(f"random_draws: the standard deviation of {name} cannot be "
+                                 f"negative, got {std}")
+            cols.append(rng.normal(mean, std, n))
         elif kind == "uniform":
             lo, hi = _range(name, spec[1:])
             cols.append(rng.uniform(lo, hi, n))
@@ -63,8 +67,16 @@ def table(rows):
     return df
 
 
+def _numbers(name, values):
+    try:
+        return [float(v) for v in values]
+    except (TypeError, ValueError):
+        raise InputError(f"the values of {name} must be numbers, got "
+                         f"{', '.join(str(v) for v in values)}") from None
+
+
 def _range(name, r):
-    lo, hi = map(float, r)
+    lo, hi = _numbers(name, r)
     if not hi > lo:
         raise InputError(f"range of {name} must have high > low, got ({lo}, {hi})")
     return lo, hi

@@ -15,7 +15,9 @@ import pandas as pd
 
 from ..components.component import component_at
 from ..errors import InputError
-from ..solver import CompiledSystem, build
+from ..solver import CompiledSystem, Simulator, build
+from ..solver.results import did_you_mean
+from ..solver.simulate import check_positive
 from .store import CaseStore
 from .worker import install, run_batch, run_case
 
@@ -102,6 +104,7 @@ class Study:
         self.cases = cases
         self.spec = StudySpec(t_end, dt, t, inputs, dict(metrics or {}), list(signals or []),
                               rtol, atol)
+        _check_spec(self.compiled, cases, self.spec)
         self.store = CaseStore(directory) if directory else None
         self._payload = pickle.dumps(self.compiled)
         self._records = {}
@@ -173,6 +176,36 @@ class Study:
             return self.store.table()
         rows = [{**self._values(c), **r} for c, r in sorted(self._records.items())]
         return pd.DataFrame(rows).set_index("case") if rows else pd.DataFrame()
+
+
+def _check_spec(compiled, cases, spec):
+    """Refuse, before any case runs, what would fail every case alike: a case column that
+    is neither a parameter nor an input (unless an inputs function reads it), a metric or
+    signal path the results lack, a horizon or tolerance the simulation refuses."""
+    p_paths, u_paths = compiled.info.p_paths, compiled.info.u_paths
+    for column in cases.columns:
+        text = pd.to_numeric(cases[column], errors="coerce").isna() & cases[column].notna()
+        if text.any():
+            case = text.index[text][0]
+            raise InputError(f"case {case}: {column} is {cases[column][case]!r}, not a number",
+                             hint="give every case's values as numbers")
+    if not callable(spec.inputs):
+        for column in cases.columns:
+            if column not in p_paths and column not in u_paths:
+                raise InputError(
+                    f"case column {column!r} is neither a parameter nor an input of the "
+                    f"system" + did_you_mean(str(column), p_paths + u_paths),
+                    hint="name a parameter by its path (radiator.UA), or give inputs= a "
+                         "function of the case's values that reads this column")
+    paths = compiled.result_paths
+    for what, path in [(f"metric {name!r}", m) for name, m in spec.metrics.items()
+                       if not callable(m)] + [("signal", p) for p in spec.signals]:
+        if path not in paths and path not in ("time", "t"):
+            raise InputError(f"{what}: no variable {path!r} in the system's results"
+                             + did_you_mean(str(path), paths),
+                             hint="give a variable's path, or a function of the Result")
+    Simulator.output_times(0.0, spec.t_end, spec.dt, spec.t)
+    check_positive(rtol=spec.rtol, atol=spec.atol, dt=spec.dt)
 
 
 def _is_parameter(system, path):
