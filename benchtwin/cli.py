@@ -167,6 +167,9 @@ def build_parser():
     p.add_argument("--csv", help="CSV output (default: EXAMPLE.csv)")
     p.add_argument("--plot", help="PNG output (default: EXAMPLE.png)")
     p.add_argument("--t-end", type=float, help="simulation horizon in s (default: the example's)")
+    p.add_argument("--param", action="append", default=[], metavar="PATH=VALUE",
+                   help="a parameter's value for this run, in its unit (e.g. --param "
+                        "radiator.UA=1500); repeat for more")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("check", parents=[common], help="structural report of an example",
@@ -218,36 +221,63 @@ def cmd_simulate(args):
     if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
         raise InputError(f"--t-end must be a positive finite number of seconds, got {args.t_end}",
                          hint="give the horizon in seconds, e.g. --t-end 10")
+    params = _parameter_values(args.param)
     module = load_example(args.example)  # first: a bad EXAMPLE makes no sense of the defaults
     _check_output(args, "--csv", csv_path, ".csv")
     _check_output(args, "--plot", png_path, ".png", plot=True)
     kw = {}
-    if args.t_end is not None:
-        if not _accepts(module.run, "t_end"):
-            raise InputError(f"example {name!r}: run() takes no t_end, so --t-end cannot be used",
-                             hint="give the example's run() a t_end keyword, or drop --t-end")
-        kw["t_end"] = args.t_end
+    for option, key, value in (("--t-end", "t_end", args.t_end),
+                               ("--param", "params", params or None)):
+        if value is None:
+            continue
+        if not _accepts(module.run, key):
+            raise InputError(f"example {name!r}: run() takes no {key}, so {option} cannot be "
+                             "used", hint=f"give the example's run() a {key} keyword (or "
+                                          f"**kw passed to simulate), or drop {option}")
+        kw[key] = value
+    own_table = callable(getattr(module, "table", None))
+    own_plot = callable(getattr(module, "plot", None))
     res = _call_example(module, args.example, "run", **kw)
-    if not isinstance(res, Result):
+    if not isinstance(res, Result) and not (own_table and own_plot):
+        # an example of another kind (a discovery, a wear study) tabulates and plots its
+        # own result; only a Result can go to the default table and plot
         raise InputError(f"example {args.example!r}: run() returned {type(res).__name__}, "
                          "not a Result",
-                         hint="run() returns the Result of benchtwin.simulate(...)")
-    df = module.table(res) if callable(getattr(module, "table", None)) else \
-        res.to_dataframe().reset_index()
+                         hint="run() returns the Result of benchtwin.simulate(...), or the "
+                              "example defines table(result) and plot(result, path) for "
+                              "what it returns")
+    df = module.table(res) if own_table else res.to_dataframe().reset_index()
     df.to_csv(csv_path, index=False)
     print(f"wrote {csv_path} ({len(df)} rows, {len(df.columns)} columns)")
     import matplotlib
     matplotlib.use("Agg")  # a command line has no display
-    if callable(getattr(module, "plot", None)):
+    if own_plot:
         module.plot(res, png_path)
     else:
         _default_plot(res, png_path)
     print(f"wrote {png_path}")
-    wall = res.stats.get("wall_s")
+    wall = res.stats.get("wall_s") if isinstance(res, Result) else None
     if wall is not None:
         print(f"simulated {res.t[0]:g} to {res.t[-1]:g} s in {wall:.3g} s wall time "
               f"({len(res.t)} output points, {res.stats.get('events', 0)} events)")
     return 0
+
+
+def _parameter_values(items):
+    """``--param PATH=VALUE`` options as {path: value}."""
+    params = {}
+    for item in items:
+        path, sep, text = item.partition("=")
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        if not sep or not path.strip() or value is None:
+            raise InputError(f"--param {item!r} is not PATH=VALUE with a number",
+                             hint="write --param radiator.UA=1500, the value in the "
+                                  "parameter's unit")
+        params[path.strip()] = value
+    return params
 
 
 def _call_example(module, spec, func, **kw):

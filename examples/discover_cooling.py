@@ -21,7 +21,7 @@ to the noise on every signal. It takes about half a minute to a minute.
 """
 
 from benchtwin.discovery import discover
-from benchtwin.discovery.report import write_json, write_plot
+from benchtwin.discovery.report import prediction_table, write_json, write_plot
 from benchtwin.discovery.synthetic import cooling_data
 from benchtwin.examples import cooling_loop
 
@@ -37,6 +37,11 @@ def run(seed=7, verbose=True, **kw):
     """Generate the bench data with the hidden effects and run discovery on it."""
     frame = cooling_data(seed=seed, **HIDDEN)
     return discover("cooling_loop", frame, verbose=verbose, **kw)
+
+
+def table(result):
+    """Measured signals beside the nominal and the final model (``benchtwin simulate``'s CSV)."""
+    return prediction_table(result)
 
 
 def plot(result, path):

@@ -65,12 +65,14 @@ _compiled = {}
 
 
 def run(octane=OCTANE_NORMAL, cycles=4, throttle=THROTTLE, points_per_cycle=720, rtol=1e-6,
-        **params):
-    """Simulate ``cycles`` cycles; ``params`` overrides cylinder parameters by name."""
+        params=None, **cylinder):
+    """Simulate ``cycles`` cycles; ``cylinder`` overrides cylinder parameters by name
+    (``spark=...``), ``params`` any parameter by path (``{"cyl.spark": ...}``)."""
     if "sys" not in _compiled:
         _compiled["sys"] = compile_system(build())
     p = {"cyl.octane": octane}
-    p.update({f"cyl.{k}": v for k, v in params.items()})
+    p.update({f"cyl.{k}": v for k, v in cylinder.items()})
+    p.update(params or {})
     return simulate(_compiled["sys"], cycles * CYCLE_S, dt=CYCLE_S / points_per_cycle,
                     rtol=rtol, atol=1e-10, params=p,
                     inputs={"throttle.position": throttle, "injector.lambda_target": 1.0})
@@ -115,7 +117,10 @@ def table(res):
 
 
 def plot(results, path):
-    """Pressure, temperature and Livengood-Wu integral over the last cycle, per case."""
+    """Pressure, temperature and Livengood-Wu integral over the last cycle, per case:
+    ``results`` maps labels to Results, or is one Result (as `benchtwin simulate` gives)."""
+    if not isinstance(results, dict):
+        results = {f"ON {results.parameters['cyl.octane']:.0f}": results}
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

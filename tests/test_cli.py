@@ -57,6 +57,28 @@ def test_simulate_options(tmp_path):
     assert (tmp_path / "rc10.png").stat().st_size > 0
 
 
+def test_simulate_with_parameter_values(tmp_path):
+    # wall.G = 4 W/K halves the time constant: 300 + 100 exp(-t / 2.5)
+    out = bt("simulate", "thermal_rc", "--param", "wall.G=4", "--param", "mass.C=10",
+             cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    df = pd.read_csv(tmp_path / "thermal_rc.csv")
+    assert np.max(np.abs(df["T_mass_K"] - (T_AMB + 100 * np.exp(-df["time_s"] / 2.5)))) < T_TOL
+    assert np.max(np.abs(df["Q_wall_W"] - 4.0 * (df["T_mass_K"] - T_AMB))) < 4 * T_TOL
+
+
+@pytest.mark.parametrize("param, words", [
+    ("wall.G", "--param 'wall.G' is not PATH=VALUE with a number"),
+    ("wall.G=fast", "--param 'wall.G=fast' is not PATH=VALUE"),
+    ("wall.Gx=4", "no parameter named 'wall.Gx'"),
+    ("wall.G=-4", "wall: G must be in [0.0, inf] W/K, got -4.0"),
+])
+def test_simulate_refuses_a_bad_parameter_value(tmp_path, param, words):
+    out = bt("simulate", "thermal_rc", "--param", param, cwd=tmp_path)
+    assert out.returncode == 2 and words in out.stderr, out.stderr
+    assert not (tmp_path / "thermal_rc.csv").exists()
+
+
 def _counts(text):
     out = {}
     for line in text.splitlines():

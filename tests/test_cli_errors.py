@@ -174,7 +174,27 @@ def test_run_must_return_a_result(tmp_path, capsys):
     write(tmp_path, "forty_two.py", _RUN_42)
     msg = refused(capsys, "simulate", "forty_two.py")
     assert "example 'forty_two.py': run() returned int, not a Result" in msg
+    # --param needs a run() that takes params (or **kw for simulate)
+    msg = refused(capsys, "simulate", "forty_two.py", "--param", "a.C=1")
+    assert "run() takes no params, so --param cannot be used" in msg
     assert files(tmp_path) == ["forty_two.py"]
+
+
+def test_an_example_that_tabulates_and_plots_its_own_result_needs_no_result(tmp_path, capsys):
+    # a discovery or a wear study returns its own kind of result, with table() and plot()
+    write(tmp_path, "own_kind.py", _RUN_42 + """
+
+def table(res):
+    import pandas as pd
+    return pd.DataFrame({"answer": [res]})
+
+
+def plot(res, path):
+    open(path, "wb").write(b"plot of %d" % res)
+""")
+    assert main(["simulate", "own_kind.py"]) == 0
+    assert (tmp_path / "own_kind.csv").read_text().split() == ["answer", "42"]
+    assert (tmp_path / "own_kind.png").read_bytes() == b"plot of 42"
 
 
 _IMPORT_RAISES = {

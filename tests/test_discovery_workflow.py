@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from benchtwin.discovery import discover, discover_cli
+from benchtwin.discovery.report import prediction_table
 from benchtwin.discovery.synthetic import coastdown_data, cooling_data
 
 REQUIRED_KEYS = {"verdict", "added", "rms_before", "rms_after", "noise", "windows", "candidates"}
@@ -66,7 +67,16 @@ def test_engine_friction_named(friction, effect):
     frame = coastdown_data(seed=11, friction=friction)
     # a run-down with finite-speed friction ends early, once the shaft stops
     assert frame.time_s.iloc[-1] < 60.0
-    check_explained(discover("engine_coastdown", frame, workers=1), frame, [effect])
+    result = discover("engine_coastdown", frame, workers=1)
+    check_explained(result, frame, [effect])
+    # the table beside the plot: measured, nominal and final model per measured column
+    table = prediction_table(result)
+    (col,) = result.report["noise"]
+    assert list(table.columns) == ["time_s", col, f"nominal.{col}", f"final.{col}"]
+    assert np.array_equal(table[col], frame[col]) and np.array_equal(table.time_s, frame.time_s)
+    rms = {m: float(np.sqrt(np.mean((table[col] - table[f"{m}.{col}"]) ** 2)))
+           for m in ("nominal", "final")}
+    assert rms["final"] <= 1.5 * true_noise(col, frame) < rms["nominal"]
 
 
 def test_engine_noise_only_adds_nothing():

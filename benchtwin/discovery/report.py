@@ -120,6 +120,20 @@ def write_json(report, path):
         json.dump(report, fh, indent=2)
 
 
+def prediction_table(d):
+    """The measured signals of discovery ``d`` beside the calibrated nominal model and the
+    final one (effects added), one row per sample: a pandas DataFrame with ``time_s``
+    (s), then per measured column ``C`` (in its unit) ``C``, ``nominal.C`` and
+    ``final.C``."""
+    import pandas as pd
+    m = d.measurement
+    before, after = d.nominal.fit.prediction.y, d.final.fit.prediction.y
+    columns = {"time_s": m.t}
+    for c in m.outputs:
+        columns.update({c: m.outputs[c], f"nominal.{c}": before[c], f"final.{c}": after[c]})
+    return pd.DataFrame(columns)
+
+
 def write_plot(d, path):
     """Measured against model before and after; residuals with the windows shaded."""
     import matplotlib
