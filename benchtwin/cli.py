@@ -334,7 +334,11 @@ def _structured(spec, module=None):
     system = _call_example(module, spec, "build")
     if not isinstance(system, Component):
         raise InputError(f"example {spec!r}: build() returned {type(system).__name__}, "
-                         "not a Component", hint="build() returns the system to simulate")
+                         "not a Component, so there are no equations to analyse or export",
+                         hint="build() returns the system to simulate; an example without "
+                              f"one still runs with `benchtwin simulate {spec}`"
+                              if callable(getattr(module, "run", None)) else
+                              "build() returns the system to simulate")
     return example_name(spec), build(system)
 
 

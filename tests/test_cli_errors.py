@@ -177,6 +177,10 @@ def test_run_must_return_a_result(tmp_path, capsys):
     # --param needs a run() that takes params (or **kw for simulate)
     msg = refused(capsys, "simulate", "forty_two.py", "--param", "a.C=1")
     assert "run() takes no params, so --param cannot be used" in msg
+    # build() gives no system: check and graph have nothing to work on, simulate may
+    for command in (["check"], ["graph", "--format", "json"]):
+        msg = refused(capsys, command[0], "forty_two.py", *command[1:])
+        assert "build() returned int, not a Component, so there are no equations" in msg
     assert files(tmp_path) == ["forty_two.py"]
 
 
