@@ -343,14 +343,16 @@ def _structured(spec, module=None):
 
 
 def cmd_check(args):
+    from .solver.dimensions import check_units
     _name, csys = _structured(args.example)
-    print(check_report(csys.sdae, csys.build_seconds))
+    print(check_report(csys.sdae, csys.build_seconds, check_units(csys.sdae.flat.root)))
     return 0
 
 
-def check_report(sdae, seconds=None):
-    """The text ``benchtwin check`` prints for a :class:`StructuredDAE`; ``seconds``: the
-    build's stage times (:attr:`CompiledSystem.build_seconds`), printed last."""
+def check_report(sdae, seconds=None, units=None):
+    """The text ``benchtwin check`` prints for a :class:`StructuredDAE`; ``units``: a
+    :class:`~benchtwin.solver.dimensions.UnitReport`; ``seconds``: the build's stage
+    times (:attr:`CompiledSystem.build_seconds`), printed last."""
     st = sdae.stats
     sizes = [len(b.equations) for b in sdae.blocks]
     loops = [n for n in sizes if n > 1]
@@ -403,6 +405,9 @@ def check_report(sdae, seconds=None):
     for path, start in zip(sdae.u_paths, sdae.u_start):
         unit = next((i.unit for i in sdae.flat.inputs if i.path == path), "")
         lines.append(f"  {path} [{unit}], default {start:g}")
+    if units is not None:
+        lines.append("")
+        lines.extend(units.describe().splitlines())
     if seconds:
         lines.append("")
         lines.append(f"build time: {sum(seconds.values()):.3f} s")

@@ -17,6 +17,15 @@ from ...components import Component, der
 from ...errors import ModelDefinitionError
 
 
+def gain_unit(unit, u_unit):
+    """The unit of a gain from an error in ``u_unit`` to an output in ``unit``
+    (``1/(rad/s)`` for a throttle position commanded by a speed error)."""
+    if u_unit in ("", "1"):
+        return unit
+    below = u_unit if u_unit.replace("_", "").isalnum() else f"({u_unit})"
+    return f"{unit}/{below}"
+
+
 class PID(Component):
     """Limited PID regulator ``y = sat(k e + x_i + d)``.
 
@@ -65,7 +74,8 @@ class PID(Component):
         self.u_s = self.input("u_s", unit=u_unit, description="setpoint")
         self.u_m = self.input("u_m", unit=u_unit, description="measurement")
         self.y = self.output("y", unit=unit, start=y_start, description="limited output")
-        self.k = self.parameter("k", k, description="proportional gain")
+        self.k = self.parameter("k", k, unit=gain_unit(unit, u_unit),
+                                description="proportional gain")
         self.Ti = self.parameter("Ti", Ti, unit="s", min=1e-12, description="integral time")
         self.y_min = self.parameter("y_min", y_min, unit=unit, description="lower output limit")
         self.y_max = self.parameter("y_max", y_max, unit=unit, description="upper output limit")

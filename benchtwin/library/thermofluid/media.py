@@ -83,6 +83,12 @@ class Medium:
         """True if neither density nor viscosity depends on temperature."""
         return self.beta == 0.0 and self.B_mu == 0.0
 
+    def unit_constants(self):
+        """The properties that enter equations as plain numbers, with their units
+        (what the unit check of :func:`benchtwin.check_units` cannot see in them)."""
+        return {"rho": (self.rho0, "kg/m3"), "cp": (self.cp, "J/(kg.K)"),
+                "mu": (self.mu0, "Pa.s")}
+
     def h(self, T):
         """Specific enthalpy (J/kg) at temperature ``T`` (K)."""
         return self.cp * (T - self.T_ref)

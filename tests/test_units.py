@@ -1,0 +1,169 @@
+"""Dimensional consistency: unit strings read as dimensions, equations checked with them.
+
+The bundled examples are the physics test: every equation whose dimensions can be
+known must balance. Seeded mistakes show that the check sees what it claims to see.
+"""
+
+import casadi as ca
+import pytest
+
+import benchtwin as bt
+from benchtwin.components.units import dimension
+from benchtwin.io.examples import load_example
+from benchtwin.library.control.continuous import gain_unit
+from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor
+
+
+@pytest.mark.parametrize("unit, base", [
+    ("1", "1"), ("", "1"), ("rad", "1"), ("deg", "1"), ("mg/kg", "1"),
+    ("W", "kg.m2/s3 (W)"), ("N.m", "kg.m2/s2 (J)"), ("kPa", "kg/(m.s2) (Pa)"),
+    ("J/(kg.K)", "m2/(s2.K)"), ("m3/(s.Pa)", "m4.s/kg"), ("Pa.s2/m6", "kg/m7"),
+    ("N.m.s/rad", "kg.m2/s"), ("rpm", "1/s"), ("1/min", "1/s"), ("s-1", "1/s"),
+    ("kg/m^3", "kg/m3"), ("mm", "m"), ("W/K", "kg.m2/(s3.K)"),
+])
+def test_unit_strings_read_as_si_dimensions(unit, base):
+    assert dimension(unit).text() == base
+
+
+@pytest.mark.parametrize("unit", ["m3/s/m^gamma", "ln(Pa.s)", "case", "m/", "furlong"])
+def test_a_unit_that_cannot_be_read_is_not_guessed(unit):
+    assert dimension(unit) is None
+
+
+class Mistaken(bt.Component):
+    """A heated mass whose equations a parameter turns wrong, one way at a time."""
+
+    def __init__(self, name, mistake):
+        super().__init__(name)
+        self.port = self.port("port", bt.THERMAL)
+        self.C = self.parameter("C", 10.0, unit="J/K")
+        self.T = self.variable("T", start=300.0, unit="K")
+        self.mistake = mistake
+
+    def equations(self):
+        T, Q = self.T, self.port.Q_flow
+        balance = {
+            None: self.C * bt.der(T) == Q,
+            "sides": self.C * bt.der(T) == T,                   # W against K
+            "sum": self.C * bt.der(T) == Q + T,                 # W + K
+            "exp": self.C * bt.der(T) == Q * ca.exp(T),         # exp of K
+            "derivative": self.C * T == Q,                      # J against W
+        }[self.mistake]
+        return [self.port.T == T, balance]
+
+
+def _circuit(mistake):
+    s = bt.Component("s")
+    s.mass = Mistaken("mass", mistake)
+    s.wall = ThermalConductor("wall", G=2.0)
+    s.ambient = FixedTemperature("ambient", T=300.0)
+    bt.connect(s.mass.port, s.wall.port_a)
+    bt.connect(s.wall.port_b, s.ambient.port)
+    return s
+
+
+@pytest.mark.parametrize("mistake, words", [
+    ("sides", "the two sides: kg.m2/s3 (W) against K"),
+    ("sum", "a sum: kg.m2/s3 (W) against K"),
+    ("exp", "exp: takes K, which must be dimensionless"),
+    ("derivative", "the two sides: kg.m2/s2 (J) against kg.m2/s3 (W)"),
+])
+def test_a_mistaken_equation_is_named_with_its_dimensions(mistake, words):
+    report = bt.check_units(_circuit(mistake))
+    assert len(report.problems) == 1, report.describe()
+    text = report.problems[0].describe()
+    assert text.startswith("mass: 0 = ") and words in text, text
+    assert bt.check_units(_circuit(None)).consistent
+
+
+def test_numbers_take_the_dimension_a_sum_gives_them_and_constants_are_not_guessed():
+    s = bt.Component("s")
+    s.mass = HeatCapacitor("mass", C=10.0)
+    s.wall = ThermalConductor("wall", G=2.0)
+    bt.connect(s.mass.port, s.wall.port_a)
+
+    class Offsets(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.port = self.port("port", bt.THERMAL)
+            self.v = self.variable("v", unit="m/s")
+            self.m = self.parameter("m", 2.0, unit="kg")
+            self.E = self.variable("E", unit="J")
+
+        def equations(self):
+            return [self.port.T - 273.15 == 20.0,                  # a number in a sum
+                    self.E == 0.5 * self.m * self.v ** 2 + 1e3,    # 1/2 m v^2: J
+                    self.port.Q_flow == 4186.0 * self.v]           # 4186 may carry a unit
+
+    s.offsets = Offsets("offsets")
+    bt.connect(s.wall.port_b, s.offsets.port)
+    assert bt.check_units(s).consistent
+    # the pure number stays dimensionless: 1/2 m v is not an energy
+
+    class HalfMomentum(Offsets):
+        def equations(self):
+            return [self.port.T == 293.15, self.E == 0.5 * self.m * self.v,
+                    self.port.Q_flow == 0.0]
+
+    s = bt.Component("s")
+    s.wrong = HalfMomentum("wrong")
+    report = bt.check_units(s)
+    assert [p.operation for p in report.problems] == ["the two sides"]
+    assert "kg.m2/s2 (J) against kg.m/s" in report.problems[0].describe()
+
+
+def test_a_mode_flag_may_select_equations_of_two_kinds_but_each_must_balance():
+    # the engine friction's stiction: (1 - locked) (tau - f(w)) + locked der(w) = 0
+    report = bt.check_units(load_example("engine_step_loading").build())
+    assert report.consistent and report.n_checked == report.n_equations
+
+    class Stick(bt.Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.flange = self.port("flange", bt.ROTATIONAL)
+            self.locked = self.discrete("locked", 0.0)
+
+        def equations(self):
+            w, tau = self.flange.w, self.flange.tau
+            return [(1 - self.locked) * (tau - w) + self.locked * bt.der(w) == 0]
+
+    s = bt.Component("s")
+    s.stick = Stick("stick")
+    problems = bt.check_units(s).problems
+    assert len(problems) == 1 and "a difference: kg.m2/s2 (J) against 1/s" in \
+        problems[0].describe()
+
+
+EXAMPLES = ["thermal_rc", "cooling_loop", "engine_coastdown", "engine_cooling",
+            "engine_cycle", "engine_exhaust", "engine_frequency_control",
+            "engine_step_loading", "indirect_cooling", "parallel_cooling", "pump_dropout",
+            "simple_cooling"]
+#: Modelica FluidHeatFlow's classics use its unit medium (every property 1)
+UNIT_MEDIUM = {"indirect_cooling", "parallel_cooling", "pump_dropout", "simple_cooling"}
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_every_bundled_example_balances_its_units(name):
+    report = bt.check_units(load_example(name).build())
+    assert report.consistent, report.describe()
+    if name in UNIT_MEDIUM:
+        # rho = cp = 1 vanish from cp (T - T_ref): those parts' equations are not read,
+        # the rest are (heat capacitors, conductors, the thermal side)
+        assert report.unchecked and 0 < report.n_checked < report.n_equations
+        assert all("rho = 1 kg/m3, cp = 1 J/(kg.K)" in why
+                   for why in report.unchecked.values())
+    else:
+        assert not report.unchecked and report.n_checked == report.n_equations
+
+
+def test_a_regulator_gain_has_the_unit_of_output_per_error():
+    assert gain_unit("1", "rad/s") == "1/(rad/s)" and gain_unit("W", "K") == "W/K"
+    assert gain_unit("1", "1") == "1"
+    governor = load_example("engine_frequency_control").build().governor
+    assert dimension(governor.parameters["k"].unit).text() == "s"
+
+
+def test_check_prints_the_unit_report(capsys):
+    from benchtwin.cli import main
+    assert main(["check", "cooling_loop"]) == 0
+    assert "units: consistent in all 81 equations" in capsys.readouterr().out
