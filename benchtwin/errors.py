@@ -103,7 +103,12 @@ class NaNWarning(UserWarning):
     square root or logarithm of a negative number) where the integrator does not look."""
 
 
-class NegativePressureWarning(UserWarning):
+class HydraulicWarning(UserWarning):
+    """A steady network's solution that EPANET warns of: a pump or a valve short of what
+    it was set to do (EPANET's warnings 4 and 5), negative pressures (6)."""
+
+
+class NegativePressureWarning(HydraulicWarning):
     """A steady network has junctions with a demand whose head is below their elevation:
     the supply cannot lift the water there (EPANET's warning 6, "Negative pressures")."""
 

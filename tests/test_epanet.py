@@ -12,6 +12,7 @@ import json
 import math
 import os
 import random
+import re
 
 import numpy as np
 import pytest
@@ -22,6 +23,9 @@ from benchtwin.io.epanet_parser import read_inp
 from benchtwin.io.epanet_units import CFS, FT, PER_CFS
 
 wntr = pytest.importorskip("wntr")
+#: the generated grids' FCVs often cannot reach their settings: EPANET warns, and so do we
+#: (compared in assert_matches_epanet); not repeated in the summary
+pytestmark = pytest.mark.filterwarnings("ignore::benchtwin.errors.HydraulicWarning")
 
 DATA = os.path.join(os.path.dirname(__file__), "data")
 NETWORKS = os.path.join(os.path.dirname(wntr.__file__), "library", "networks")
@@ -51,13 +55,30 @@ EPANET_STATUS = {"closed": 0, "closed (no head)": 0, "closed (tank limit)": 0, "
 
 
 def assert_matches_epanet(path, workdir, cut_off_tol=None):
-    """Our steady state against EPANET's: heads, flows and the status of every link.
+    """Our steady state against EPANET's: heads, flows, the status of every link, and the
+    pumps, valves and negative pressures EPANET's report warns of.
 
     ``cut_off_tol`` (m), if given, is the head tolerance at nodes no flow
     reaches (``solution.isolated``), where EPANET's head is not converged.
     """
-    result = solve_steady(path)
+    import warnings
+
+    from benchtwin.errors import HydraulicWarning, NegativePressureWarning
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always", HydraulicWarning)
+        result = solve_steady(path)
     _, res = epanet_run(path, workdir)
+    # what EPANET warns of (its report), we warn of: the same pumps and valves by ID, and
+    # negative pressures or not
+    said = [ln for ln in (workdir / "ref.rpt").read_text().splitlines() if "WARNING" in ln]
+    theirs = {m.group(1) for ln in said
+              if (m := re.search(r"WARNING: (?:Pump|FCV|PRV|PSV) (\S+)", ln))}
+    ours = {lid for w in record for lid in getattr(w.message, "links", [])}
+    assert ours == theirs, (said, [str(w.message) for w in record])
+    assert any("Negative pressures" in ln for ln in said) == \
+        any(w.category is NegativePressureWarning for w in record), said
+    for w in record:  # what the caller would have seen
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     heads = res.node["head"].iloc[0].to_dict()
     flows = res.link["flowrate"].iloc[0].to_dict()
     status = res.link["status"].iloc[0].to_dict()
@@ -100,12 +121,56 @@ def assert_status_rules_hold(result):
                 assert Q[k] == pytest.approx(setting, rel=1e-9)
 
 
+# -- what EPANET warns of ----------------------------------------------------------------
+
+#: networks whose steady state EPANET warns of, and the link or node it names
+WARNED = {
+    # lifting 40 m with a pump of 26.7 m shutoff head
+    "xhead": ("[JUNCTIONS]\n J1 0 1.0\n[RESERVOIRS]\n R1 10\n R2 50\n[PIPES]\n"
+              " P1 J1 R2 500 200 100\n[PUMPS]\n PU1 R1 J1 HEAD C1\n[CURVES]\n C1 10 20\n",
+              "Pump PU1 closed because cannot deliver head", "pump PU1 is closed"),
+    # a 100 m drop drives 58 L/s through a pump whose curve ends at 20 L/s
+    "xflow": ("[JUNCTIONS]\n J1 0 0\n[RESERVOIRS]\n R1 100\n R2 0\n[PIPES]\n"
+              " P1 J1 R2 100 300 130\n[PUMPS]\n PU1 R1 J1 HEAD C1\n[CURVES]\n C1 10 10\n",
+              "Pump PU1 open but exceeds maximum flow", "pump PU1 exceeds its maximum flow"),
+    # 1 m of head cannot push the FCV's 100 L/s through two 100 mm pipes
+    "xfcv": ("[JUNCTIONS]\n J1 0 0\n J2 0 0\n[RESERVOIRS]\n R1 20\n R2 19\n[PIPES]\n"
+             " P1 R1 J1 100 100 130\n P2 J2 R2 100 100 130\n[VALVES]\n V1 J1 J2 100 FCV 100 0\n",
+             "FCV V1 open but cannot deliver flow", "FCV V1 is open but cannot deliver"),
+    # 400 L/s through 150 mm pipes: J1 and J2 end below their elevations
+    "negative": ("[JUNCTIONS]\n J1 10 1.0\n J2 12 400\n[RESERVOIRS]\n R1 50\n[PIPES]\n"
+                 " P1 R1 J1 100 200 100\n P2 J1 J2 150 150 100\n",
+                 "Negative pressures", "negative pressure at 2 junctions"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(WARNED))
+def test_what_epanet_warns_of_is_warned_of(name, tmp_path):
+    from benchtwin.errors import HydraulicWarning
+    text, epanet_says, we_say = WARNED[name]
+    path = tmp_path / f"{name}.inp"
+    path.write_text(text + "[OPTIONS]\n Units LPS\n[END]\n")
+    with pytest.warns(HydraulicWarning) as record:
+        assert_matches_epanet(path, tmp_path)  # the same heads, flows and statuses
+    ours = [str(w.message) for w in record if issubclass(w.category, HydraulicWarning)]
+    report = (tmp_path / "ref.rpt").read_text()
+    assert f"WARNING: {epanet_says}" in report
+    assert len(ours) == 1 and we_say in ours[0], ours
+
+
 # -- EPANET's example networks ----------------------------------------------------------
 
 @pytest.mark.parametrize("name", ["Net1", "Net2", "Net3", "ky4",
                                   pytest.param("Net6", marks=pytest.mark.slow)])
 def test_example_networks_match_epanet(name, tmp_path):
-    result, heads, _ = assert_matches_epanet(os.path.join(NETWORKS, name + ".inp"), tmp_path)
+    import warnings
+
+    from benchtwin.errors import HydraulicWarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", HydraulicWarning)  # EPANET warns of none of them
+        result, heads, _ = assert_matches_epanet(os.path.join(NETWORKS, name + ".inp"),
+                                                 tmp_path)
+    assert "WARNING" not in (tmp_path / "ref.rpt").read_text()
     assert result.solution.residual < 1e-8
     assert_status_rules_hold(result)
 

@@ -28,7 +28,8 @@ import warnings
 from dataclasses import dataclass, field
 
 from ..components import Component, connect
-from ..errors import DataFileError, ModelDefinitionError, NegativePressureWarning
+from ..errors import (DataFileError, HydraulicWarning, ModelDefinitionError,
+                      NegativePressureWarning)
 from ..library.hydraulic import (ACTIVE, CLOSED, FCV, GPV, OPEN, PBV, PRV, PSV, TCV, Emitter,
                                  Fluid, Junction, PiecewiseCurve, Pipe, PowerCurve, Pump,
                                  Reservoir, Tank)
@@ -336,6 +337,7 @@ def solve_steady(inp, t=0.0):
                        damp_limit=opts.get("DAMPLIMIT", 0.0))
     _refuse_unsupplied(model, solver, sol)
     _warn_negative_pressures(model, sol)
+    _warn_links(model, sol)
     clock.append(_clock.perf_counter())
     names = ("read", "build", "compile", "solve")
     timings = {n: b - a for n, a, b in zip(names, clock, clock[1:])}
@@ -366,10 +368,52 @@ def _warn_negative_pressures(model, sol):
     named = ", ".join(f"{jid} ({dh / u.pressure:.4g} {unit})"
                       for dh, jid in low[:NAMED_LOW])
     more = f" and {len(low) - NAMED_LOW} more" if len(low) > NAMED_LOW else ""
-    warnings.warn(f"{inp.path}: negative pressure at {len(low)} junction"
-                  f"{'s' if len(low) > 1 else ''} with a demand: {named}{more}; the supply "
-                  "cannot lift the demand there (EPANET warns of this too): check the demands, "
-                  "the elevations and the pumps' heads", NegativePressureWarning, stacklevel=3)
+    warning = NegativePressureWarning(
+        f"{inp.path}: negative pressure at {len(low)} junction{'s' if len(low) > 1 else ''} "
+        f"with a demand: {named}{more}; the supply cannot lift the demand there (EPANET "
+        "warns of this too): check the demands, the elevations and the pumps' heads")
+    warning.junctions = [jid for _, jid in low]  # the IDs, lowest pressure first
+    warnings.warn(warning, stacklevel=3)
+
+
+def _warn_links(model, sol):
+    """Warn of pumps and valves short of what they were set to do, as EPANET does
+    (``writehydwarn``, warnings 4 and 5): a pump closed because it cannot deliver the head
+    or open with a reversed flow, a pump beyond its curve's maximum flow (speed times the
+    flow of zero head, or the last point's), an FCV open but below its setting."""
+    u = model.inp.units
+    short, links = [], []
+    for lid, comp in model.system.links.items():
+        before = len(short)
+        status, q = sol.statuses.get(lid), sol.flows[lid]
+        flow = f"{q / u.flow:.4g} {u.flow_units}"
+        if isinstance(comp, Pump):
+            speed = comp.parameters["speed"].value
+            if status == "closed (no head)":
+                a, b = model.system.link_ends[lid]
+                asked = (sol.heads[b] - sol.heads[a]) / u.length
+                shutoff = speed ** 2 * comp.curve.shutoff_head / u.length
+                length = "m" if u.si else "ft"
+                short.append(f"pump {lid} is closed: it cannot deliver the {asked:.4g} "
+                             f"{length} asked of it (shutoff head {shutoff:.4g} {length})")
+            elif status == "open" and q < 0.0:
+                short.append(f"pump {lid} runs backwards (flow {flow})")
+            elif status == "open" and comp.curve is not None and \
+                    q > speed * comp.curve.max_flow:
+                short.append(f"pump {lid} exceeds its maximum flow: {flow} against "
+                             f"{speed * comp.curve.max_flow / u.flow:.4g} {u.flow_units}")
+        elif isinstance(comp, FCV) and status == "open (below setting)":
+            setting = comp.parameters["setting"].value
+            short.append(f"FCV {lid} is open but cannot deliver its setting: {flow} against "
+                         f"{setting / u.flow:.4g} {u.flow_units}")
+        if len(short) > before:
+            links.append(lid)
+    if short:
+        warning = HydraulicWarning(
+            f"{model.inp.path}: " + "; ".join(short) + " (EPANET warns of this too): check "
+            "the pumps' curves and the valves' settings against the heads they work between")
+        warning.links = links  # the IDs, for programs
+        warnings.warn(warning, stacklevel=3)
 
 
 #: why a link the status rules closed is closed, by status name

@@ -34,6 +34,8 @@ class PowerCurve:
         self.h0, self.r, self.n = float(h0), float(r), float(n)
         self.shutoff_head = self.h0
         self.design_flow = (0.5 * self.h0 / self.r) ** (1.0 / self.n)
+        #: m3/s at nominal speed: the flow of zero head, beyond which EPANET warns
+        self.max_flow = (self.h0 / self.r) ** (1.0 / self.n)
 
     @classmethod
     def from_points(cls, h0, h1, q1, h2, q2):
@@ -74,6 +76,8 @@ class PiecewiseCurve:
         self.flows, self.heads = flows, heads
         self.shutoff_head = heads[0]
         self.design_flow = 0.5 * (flows[0] + flows[-1])
+        #: m3/s at nominal speed: the last point's flow, beyond which EPANET warns
+        self.max_flow = flows[-1]
 
     def head(self, Q, speed):
         x = smooth_abs(Q, Q_SMALL) / ca.fmax(speed, 1e-6)
