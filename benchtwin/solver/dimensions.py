@@ -69,12 +69,14 @@ class UnitReport:
         return self.n_equations - self.n_skipped
 
     def describe(self):
-        checked = (f"all {self.n_equations} equations" if not self.n_skipped else
-                   f"the {self.n_checked} of {self.n_equations} equations read")
+        read = f" (of {self.n_equations})" if self.n_skipped else ""
         if self.consistent:
-            text = f"units: consistent in {checked}"
+            every = "all" if not self.n_skipped else "the"
+            text = f"units: consistent in {every} {self.n_checked} equations read{read}"
         else:
-            text = (f"units: {len(self.problems)} of {checked} mix dimensions:\n"
+            n = len(self.problems)
+            text = (f"units: {n} of the {self.n_checked} equations read{read} "
+                    f"{'mixes' if n == 1 else 'mix'} dimensions:\n"
                     + "\n".join("  " + p.describe() for p in self.problems))
         by_reason = {}
         for path, why in self.unchecked.items():
@@ -94,8 +96,7 @@ _S = dimension("s")
 
 #: operations whose operands and result share one dimension
 _SAME = {ca.OP_ADD: "a sum", ca.OP_SUB: "a difference", ca.OP_FMIN: "fmin",
-         ca.OP_FMAX: "fmax", ca.OP_FMOD: "fmod", ca.OP_HYPOT: "hypot",
-         ca.OP_COPYSIGN: "copysign"}
+         ca.OP_FMAX: "fmax", ca.OP_FMOD: "fmod", ca.OP_HYPOT: "hypot"}
 _COMPARISONS = {ca.OP_LT: "a comparison", ca.OP_LE: "a comparison", ca.OP_EQ: "a comparison",
                 ca.OP_NE: "a comparison"}
 #: one operand, the same dimension out
@@ -160,12 +161,9 @@ def _symbol_dimensions(flat):
         if dim is None:
             unreadable.setdefault(unit, []).append(path)
         units[sym.element_hash()] = dim
-        return dim
 
     for decl in flat.parameters + flat.declared_variables() + flat.discretes:
-        dim = put(decl.sym, decl.unit, decl.path or decl.name)
-        if getattr(decl, "der_sym", None) is not None:
-            _derivatives(decl, dim, units)
+        put(decl.sym, decl.unit, decl.path or decl.name)
     for decl in flat.discretes:
         if units[decl.sym.element_hash()] == DIMENSIONLESS:
             units[decl.sym.element_hash()] = SELECTOR
@@ -174,18 +172,9 @@ def _symbol_dimensions(flat):
     return units, unreadable
 
 
-def _derivatives(decl, dim, units):
-    """The derivatives of ``decl`` (der, der2...), each per second more."""
-    sym = decl.der_sym
-    while sym is not None:
-        dim = None if dim is None else dim / _S
-        units[sym.element_hash()] = dim
-        sym = getattr(lookup(sym), "der_sym", None)
-
-
 def _leaf(sym, units):
-    """Dimension of a symbol: its declaration's, found on demand for instream()
-    placeholders and derivatives made after flattening."""
+    """Dimension of a symbol: its declaration's; a derivative's (per second, found on
+    demand like an ``instream()`` placeholder's) is its variable's per second."""
     h = sym.element_hash()
     if h in units:
         return units[h]
@@ -268,7 +257,7 @@ def _apply(op, dims, values):
         if op in _COMPARISONS:
             return DIMENSIONLESS, None
         return out, None
-    if op in _KEEP:
+    if op in _KEEP or op == ca.OP_COPYSIGN:  # copysign(x, y): the sign of y only
         return dims[0], None
     if op == ca.OP_MUL or op == ca.OP_DIV:
         a, b = (_factor(d, v) for d, v in zip(dims, values))
