@@ -78,7 +78,8 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     # the columns the probe simulation of make_subject reads are checked first, in the
     # whole file: a bad cell is reported by read_measurement (file, line, column)
     known = known_columns(module, name, columns, mapping, prof, path)
-    checked = read_measurement(data, known.inputs, known.outputs, known.time_column)
+    checked = read_measurement(data, known.input_columns, known.output_columns,
+                               known.time_column)
     sample = {known.time_column: checked.t[:200],
               **{c: v[:200] for c, v in checked.inputs.items()}}
     subject = make_subject(module, name, columns, mapping, prof, sample, path, known=known)

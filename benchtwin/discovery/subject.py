@@ -33,8 +33,20 @@ from .model import Channel
 UNIT_SUFFIXES = ("_K", "_W", "_rpm", "_kg_s", "_m3_s", "_rad_s", "_Pa", "_s", "_m", "_N_m")
 
 
+class _Columns:
+    """The data columns of ``inputs`` and ``outputs`` (lists of Channel)."""
+
+    @property
+    def input_columns(self):
+        return [ch.column for ch in self.inputs]
+
+    @property
+    def output_columns(self):
+        return [ch.column for ch in self.outputs]
+
+
 @dataclass
-class Subject:
+class Subject(_Columns):
     """A system, its measured columns and its discovery profile.
 
     Attributes
@@ -75,14 +87,6 @@ class Subject:
         if self._nominal is None:
             self._nominal = self.build()
         return self._nominal
-
-    @property
-    def input_columns(self):
-        return [ch.column for ch in self.inputs]
-
-    @property
-    def output_columns(self):
-        return [ch.column for ch in self.outputs]
 
     def input_matrix(self, measurement, csys):
         """Inputs per sample in model units, rows in the order of ``csys.info.u_paths``."""
@@ -149,7 +153,7 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None,
     profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
     known = known or known_columns(module, name, columns, mapping, profile, path)
     time_column, csys = known.time_column, known.csys
-    inputs, outputs = list(known.input_channels), list(known.output_channels)
+    inputs, outputs = list(known.inputs), list(known.outputs)
     used = {ch.column for ch in inputs + outputs}
     rest = [c for c in columns if c not in used and c != time_column]
     if rest and callable(getattr(module, "table", None)):
@@ -167,21 +171,14 @@ def make_subject(module, name, columns, mapping=None, profile=None, sample=None,
 
 
 @dataclass
-class KnownColumns:
-    """The columns mapped without a simulation, and the compiled system they map onto."""
+class KnownColumns(_Columns):
+    """The columns mapped without a simulation (``inputs``, ``outputs``: lists of Channel),
+    and the compiled system they map onto."""
 
     time_column: str
     csys: object
-    input_channels: list
-    output_channels: list
-
-    @property
-    def inputs(self):
-        return [ch.column for ch in self.input_channels]
-
-    @property
-    def outputs(self):
-        return [ch.column for ch in self.output_channels]
+    inputs: list
+    outputs: list
 
 
 def known_columns(module, name, columns, mapping=None, profile=None, path=None):
@@ -195,7 +192,7 @@ def known_columns(module, name, columns, mapping=None, profile=None, path=None):
     Returns
     -------
     KnownColumns
-        ``time_column``, ``inputs`` and ``outputs`` (column names); pass it to
+        ``time_column``, ``input_columns`` and ``output_columns``; pass it to
         :func:`make_subject` as ``known`` to reuse its build.
     """
     profile = dict(profile or getattr(module, "DISCOVERY", {}) or {})
