@@ -167,3 +167,27 @@ def test_check_prints_the_unit_report(capsys):
     from benchtwin.cli import main
     assert main(["check", "cooling_loop"]) == 0
     assert "units: consistent in all 81 equations" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["cooling_loop", "engine_coastdown"])
+def test_every_catalogue_effect_keeps_the_units_balanced(name):
+    # what discovery adds to a model (a thermostat, windage, a fouled radiator) is physics
+    # too: each variant it would try must balance its units
+    from benchtwin.discovery.effects import COOLING, ENGINE
+    from benchtwin.discovery.subject import make_subject
+    from benchtwin.discovery.synthetic import coastdown_data, cooling_data
+    from benchtwin.discovery.systems import profile_for
+    frame = cooling_data(seed=1, t_end=20.0, step=1.0) if name == "cooling_loop" else \
+        coastdown_data(seed=1, t_end=2.0, step=0.05)
+    module = load_example(name)
+    subject = make_subject(module, name, list(frame.columns), profile=profile_for(name, module))
+    tried = 0
+    for effect in COOLING if name == "cooling_loop" else ENGINE:
+        if effect.attach(subject) is None:
+            continue
+        system = subject.build(effect.options(subject))
+        effect.graft(system, subject)
+        report = bt.check_units(system)
+        assert report.consistent and not report.unchecked, (effect.id, report.describe())
+        tried += 1
+    assert tried >= 3
