@@ -11,7 +11,7 @@ import benchtwin as bt
 from benchtwin.components.units import dimension
 from benchtwin.io.examples import load_example
 from benchtwin.library.control.continuous import gain_unit
-from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, ThermalConductor
+from benchtwin.library.thermal import FixedTemperature, ThermalConductor
 
 
 @pytest.mark.parametrize("unit, base", [
@@ -76,12 +76,7 @@ def test_a_mistaken_equation_is_named_with_its_dimensions(mistake, words):
     assert bt.check_units(_circuit(None)).consistent
 
 
-def test_numbers_take_the_dimension_a_sum_gives_them_and_constants_are_not_guessed():
-    s = bt.Component("s")
-    s.mass = HeatCapacitor("mass", C=10.0)
-    s.wall = ThermalConductor("wall", G=2.0)
-    bt.connect(s.mass.port, s.wall.port_a)
-
+def test_numbers_take_the_dimension_a_sum_gives_them_and_products_with_them_are_not_known():
     class Offsets(bt.Component):
         def __init__(self, name):
             super().__init__(name)
@@ -95,27 +90,36 @@ def test_numbers_take_the_dimension_a_sum_gives_them_and_constants_are_not_guess
                     self.E == 0.5 * self.m * self.v ** 2 + 1e3,    # 1/2 m v^2: J
                     self.port.Q_flow == 4186.0 * self.v]           # 4186 may carry a unit
 
+    s = bt.Component("s")
     s.offsets = Offsets("offsets")
-    bt.connect(s.wall.port_b, s.offsets.port)
     assert bt.check_units(s).consistent
-    # the pure number stays dimensionless: 1/2 m v is not an energy
 
-    class HalfMomentum(Offsets):
+    class Momentum(Offsets):
         def equations(self):
-            return [self.port.T == 293.15, self.E == 0.5 * self.m * self.v,
-                    self.port.Q_flow == 0.0]
+            return [self.port.T == 293.15, self.E == self.m * self.v,  # kg.m/s is not J
+                    self.port.Q_flow == 3.0 * self.v]  # 3 may be 3 W.s/m: not known
 
     s = bt.Component("s")
-    s.wrong = HalfMomentum("wrong")
+    s.wrong = Momentum("wrong")
     report = bt.check_units(s)
-    assert [p.operation for p in report.problems] == ["the two sides"]
+    assert [p.operation for p in report.problems] == ["the two sides"], report.describe()
     assert "kg.m2/s2 (J) against kg.m/s" in report.problems[0].describe()
+
+
+def test_a_table_of_values_against_time_is_not_mistaken_for_a_time():
+    # a linear table's slopes are numbers with a unit (value per second)
+    from benchtwin.library.control.sources import TimeTable
+    s = bt.Component("s")
+    s.lin = TimeTable("lin", times=[0.0, 1.0, 3.0], values=[0.0, 2.0, 0.0], kind="linear")
+    report = bt.check_units(s)  # a slope of -1 folds away: lin.y - (... - (time - 1))
+    assert report.consistent and report.n_checked == 0
+    assert "slopes are numbers without their unit" in report.unchecked["lin"]
 
 
 def test_a_mode_flag_may_select_equations_of_two_kinds_but_each_must_balance():
     # the engine friction's stiction: (1 - locked) (tau - f(w)) + locked der(w) = 0
     report = bt.check_units(load_example("engine_step_loading").build())
-    assert report.consistent and report.n_checked == report.n_equations
+    assert report.consistent and "friction" not in report.unchecked
 
     class Stick(bt.Component):
         def __init__(self, name):
@@ -146,14 +150,13 @@ UNIT_MEDIUM = {"indirect_cooling", "parallel_cooling", "pump_dropout", "simple_c
 def test_every_bundled_example_balances_its_units(name):
     report = bt.check_units(load_example(name).build())
     assert report.consistent, report.describe()
-    if name in UNIT_MEDIUM:
-        # rho = cp = 1 vanish from cp (T - T_ref): those parts' equations are not read,
-        # the rest are (heat capacitors, conductors, the thermal side)
-        assert report.unchecked and 0 < report.n_checked < report.n_equations
-        assert all("rho = 1 kg/m3, cp = 1 J/(kg.K)" in why
-                   for why in report.unchecked.values())
-    else:
-        assert not report.unchecked and report.n_checked == report.n_equations
+    # rho = cp = 1 vanish from cp (T - T_ref): those parts' equations are not read, nor
+    # a linear table's (its slopes are numbers); the rest are
+    media = [p for p, why in report.unchecked.items() if "rho = 1 kg/m3, cp = 1" in why]
+    tables = [p for p, why in report.unchecked.items() if "a table's slopes" in why]
+    assert sorted(media + tables) == sorted(report.unchecked)
+    assert bool(media) == (name in UNIT_MEDIUM) and report.n_checked > 0
+    assert report.n_checked > report.n_equations / 3
 
 
 def test_a_regulator_gain_has_the_unit_of_output_per_error():

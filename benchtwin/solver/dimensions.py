@@ -12,11 +12,10 @@ product with a factor made of discrete variables only is a mode flag choosing
 an equation (``(1 - locked) (tau - f) + locked der(w)``), and is not checked.
 
 A number written in an equation has no unit: in a sum it takes the other
-term's dimension (``T - 273.15``, ``m^2 + eps^2``); in a product a small
-integer or simple fraction is a pure number (``0.5 m v^2``), and any other
-number may be a constant with a unit (a density of 1050 kg/m3, g = 9.81
-m/s2), so its product is not known. A term not known takes the dimension of
-the terms it is added to. A unit that cannot be read (``m3/s/m^gamma``) and a
+term's dimension (``T - 273.15``, ``m^2 + eps^2``); in a product it may be a
+constant with a unit (a density of 1050 kg/m3, g = 9.81 m/s2, a table's slope
+of 2 K/s: no rule tells these from a pure 1/2), so the product is not known.
+A term not known takes the dimension of the terms it is added to. A unit that cannot be read (``m3/s/m^gamma``) and a
 power with a symbolic exponent of a dimensional base are not known either, so
 the check reports only what it can show.
 """
@@ -82,8 +81,7 @@ class UnitReport:
         for path, why in self.unchecked.items():
             by_reason.setdefault(why, []).append(path)
         for why, paths in by_reason.items():
-            text += f"\n  not read: {', '.join(paths)}: {why}, which leave no trace in " \
-                    "their equations"
+            text += f"\n  not read: {', '.join(paths)}: {why}"
         for unit, paths in self.unreadable.items():
             text += f"\n  not known: unit {unit!r} ({', '.join(paths[:3])}" \
                     f"{' ...' if len(paths) > 3 else ''})"
@@ -133,11 +131,16 @@ def check_units(system):
 
 
 def _hidden_units(flat):
-    """component path -> why its equations are not checked: an object it holds (a
-    medium) declares constants with units (``unit_constants()``) of value 1, which leave
-    no trace in the equations (``cp (T - T_ref)`` is printed ``T - T_ref``)."""
+    """component path -> why its equations are not checked: the component says so (a
+    ``unit_check`` attribute giving the reason), or an object it holds (a medium) declares
+    constants with units (``unit_constants()``) of value 1, which leave no trace in the
+    equations (``cp (T - T_ref)`` is printed ``T - T_ref``)."""
     hidden = {}
     for comp in flat.components:
+        reason = getattr(comp, "unit_check", None)
+        if isinstance(reason, str):
+            hidden[comp.path or comp.name] = reason
+            continue
         held = [v for value in vars(comp).values()
                 for v in (value if isinstance(value, tuple) else (value,))]
         for obj in held:
@@ -148,7 +151,8 @@ def _hidden_units(flat):
                     if value == 1.0 and dimension(unit) not in (None, DIMENSIONLESS)]
             if ones:
                 hidden[comp.path or comp.name] = \
-                    f"{getattr(obj, 'name', type(obj).__name__)} has {', '.join(ones)}"
+                    f"{getattr(obj, 'name', type(obj).__name__)} has {', '.join(ones)}, " \
+                    "numbers of value 1 that leave no trace in the equations"
     return hidden
 
 
@@ -304,19 +308,11 @@ def _apply(op, dims, values):
 
 
 def _factor(dim, value):
-    """A factor's dimension: a pure number is dimensionless, another number unknown."""
-    if dim is not NUMBER or value is None or _pure(value):
+    """A factor's dimension: a number other than 1 or -1 may carry a unit, so the
+    product's is not known."""
+    if dim is not NUMBER or value is None or abs(value) == 1.0:
         return dim
     return None
-
-
-def _pure(value):
-    """Is ``value`` a number without a unit: a small integer or simple fraction (1/2 m v^2,
-    2 pi r is not one)? Another number written in an equation may be a constant with a
-    unit (a density of 1050, g = 9.81), which leaves its product unchecked."""
-    twelfths = round(value * 12)
-    return abs(value) <= 12 and (twelfths != 0 or value == 0) and \
-        abs(value * 12 - twelfths) < 1e-9
 
 
 def _fold(op, values):

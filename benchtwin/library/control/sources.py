@@ -72,6 +72,15 @@ class TimeTable(SignalSource):
         or 'linear' (interpolated; held constant outside the table).
     """
 
+    @property
+    def unit_check(self):
+        """Why :func:`benchtwin.check_units` does not read a linear table's equation: its
+        slopes enter it as plain numbers (a value per second), and a slope of -1 folds
+        away. None (read) for a zero-order hold."""
+        if self.kind == "linear":
+            return "a table's slopes are numbers without their unit (value per second)"
+        return None
+
     def __init__(self, name, *, times, values, kind="zoh", unit="1"):
         t = np.asarray(times, dtype=float)
         v = np.asarray(values, dtype=float)
