@@ -106,6 +106,34 @@ def test_numbers_take_the_dimension_a_sum_gives_them_and_products_with_them_are_
     assert "kg.m2/s2 (J) against kg.m/s" in report.problems[0].describe()
 
 
+def test_a_mediums_numbers_carry_its_units():
+    # rho = 1050 kg/m3 and cp = 3500 J/(kg K) enter equations as numbers (rho cp folded
+    # into 3.675e6): known as the medium's, an energy balance without cp is caught
+    from benchtwin.library.thermofluid.media import WATER_GLYCOL
+
+    class Volume(bt.Component):
+        def __init__(self, name, forget_cp):
+            super().__init__(name)
+            self.medium, self.forget_cp = WATER_GLYCOL, forget_cp
+            self.V = self.parameter("V", 1e-3, unit="m3")
+            self.T = self.variable("T", start=300.0, unit="K")
+            self.Q = self.variable("Q", unit="W")
+            self.m = self.variable("m", unit="kg")
+
+        def equations(self):
+            md = self.medium
+            heat = md.rho0 * self.V * (1.0 if self.forget_cp else md.cp)
+            return [heat * bt.der(self.T) == self.Q, self.Q == 100.0,
+                    self.m == md.rho0 * self.V]
+
+    for forget_cp, problems in ((False, []), (True, ["kg.K/s against kg.m2/s3 (W)"])):
+        s = bt.Component("s")
+        s.volume = Volume("volume", forget_cp)
+        report = bt.check_units(s)
+        assert [p.describe().splitlines()[-1].split(": ")[-1] for p in report.problems] \
+            == problems, report.describe()
+
+
 def test_a_table_of_values_against_time_is_not_mistaken_for_a_time():
     # a linear table's slopes are numbers with a unit (value per second)
     from benchtwin.library.control.sources import TimeTable
@@ -194,3 +222,15 @@ def test_every_catalogue_effect_keeps_the_units_balanced(name):
         assert report.consistent and not report.unchecked, (effect.id, report.describe())
         tried += 1
     assert tried >= 3
+
+
+@pytest.mark.parametrize("name", ["controls.inp", "isolated.inp"])
+def test_epanet_networks_balance_their_units(name):
+    # rho g (998.2 kg/m3 x 9.80665 m/s2) is the water's: heads, pressures and flows meet;
+    # a link's law chosen by its status (closed: Q = 0, open: a head loss) is a mode
+    import os
+
+    from benchtwin.io.epanet import build_network
+    network = build_network(os.path.join(os.path.dirname(__file__), "data", name))
+    report = bt.check_units(network.system)
+    assert report.consistent and report.n_checked == report.n_equations, report.describe()

@@ -8,14 +8,18 @@ maximum, a comparison or the two sides of an equation must have one
 dimension; the argument of ``exp``, ``log``, a trigonometric or hyperbolic
 function must be dimensionless (a logarithm's need not: ``log(T)`` in a gas
 property fit). Products, quotients and constant powers combine dimensions; a
-product with a factor made of discrete variables only is a mode flag choosing
-an equation (``(1 - locked) (tau - f) + locked der(w)``), and is not checked.
+product with a factor made of discrete variables only, or a branch chosen by a
+condition on them, is a mode choosing an equation (``(1 - locked) (tau - f) +
+locked der(w)``, a link's law by its status): each term is checked, the
+choice is not.
 
 A number written in an equation has no unit: in a sum it takes the other
 term's dimension (``T - 273.15``, ``m^2 + eps^2``); in a product it may be a
-constant with a unit (a density of 1050 kg/m3, g = 9.81 m/s2, a table's slope
-of 2 K/s: no rule tells these from a pure 1/2), so the product is not known.
-A term not known takes the dimension of the terms it is added to. A unit that cannot be read (``m3/s/m^gamma``) and a
+constant with a unit (g = 9.81 m/s2, a table's slope of 2 K/s: no rule tells
+these from a pure 1/2), so the product is not known, unless the part holds an
+object that declares it (``unit_constants()``: a medium's rho and cp, and
+their products such as the ``rho cp`` of an energy balance). A term not known
+takes the dimension of the terms it is added to. A unit that cannot be read (``m3/s/m^gamma``) and a
 power with a symbolic exponent of a dimensional base are not known either, so
 the check reports only what it can show.
 """
@@ -108,7 +112,8 @@ _TRANSCENDENTAL = {
     ca.OP_LOG1P: "log1p"}
 _LOGICAL = {ca.OP_NOT, ca.OP_AND, ca.OP_OR, ca.OP_SIGN, ca.OP_LOG}
 #: a factor made of discrete variables and numbers only: a mode flag selecting an
-#: equation, ``(1 - locked) (tau - f) + locked der(w)``, whose terms need not agree
+#: equation, ``(1 - locked) (tau - f) + locked der(w)`` or ``if_else(status == 0, Q,
+#: dp - R Q^2)``, whose terms need not agree
 SELECTOR = "selector"
 
 
@@ -124,10 +129,56 @@ def check_units(system):
     flat = flatten(system)
     units, unreadable = _symbol_dimensions(flat)
     unchecked = _hidden_units(flat)
-    read = [eq for eq in flat.equations if eq.origin not in unchecked]
-    problems = _check_equations(read, units)
+    # the equations of parts that hold the same constants (one medium) are read together,
+    # their numbers equal to those constants with the constants' units
+    groups = {}
+    numbers_of = {comp.path or comp.name: _unit_numbers(comp) for comp in flat.components}
+    for eq in flat.equations:
+        if eq.origin not in unchecked:
+            numbers = numbers_of.get(eq.origin, {})
+            key = tuple(sorted(numbers.items()))
+            groups.setdefault(key, (numbers, []))[1].append(eq)
+    problems = [p for numbers, eqs in groups.values()
+                for p in _check_equations(eqs, units, numbers)]
+    order = {id(eq): k for k, eq in enumerate(flat.equations)}
+    problems.sort(key=lambda p: order[id(p.equation)])
+    n_read = sum(len(eqs) for _, eqs in groups.values())
     return UnitReport(problems, len(flat.equations), unreadable, unchecked,
-                      len(flat.equations) - len(read))
+                      len(flat.equations) - n_read)
+
+
+def _held(comp):
+    """The objects a component holds as attributes, tuples unpacked (its media)."""
+    return [v for value in vars(comp).values()
+            for v in (value if isinstance(value, tuple) else (value,))]
+
+
+def _unit_numbers(comp):
+    """number -> Dimension: the constants with units that objects ``comp`` holds declare
+    (``unit_constants()``: a medium's rho, cp, mu), their reciprocals, and their products
+    and quotients two by two (``rho cp`` is one number in an energy balance). A number
+    two of them would give with different units is left out."""
+    constants = []
+    for obj in _held(comp):
+        declared = getattr(obj, "unit_constants", None)
+        if callable(declared):
+            for value, unit in declared().values():
+                dim = dimension(unit)
+                if dim is not None and value not in (0.0, 1.0, -1.0):
+                    constants.append((float(value), dim))
+    table = {}
+
+    def put(value, dim):
+        table[value] = dim if table.get(value, dim) == dim else None
+
+    for k, (v, d) in enumerate(constants):
+        put(v, d)
+        put(1.0 / v, DIMENSIONLESS / d)
+        for w, e in constants[k + 1:]:
+            put(v * w, d * e)
+            put(v / w, d / e)
+            put(w / v, e / d)
+    return {v: d for v, d in table.items() if d is not None}
 
 
 def _hidden_units(flat):
@@ -141,9 +192,7 @@ def _hidden_units(flat):
         if isinstance(reason, str):
             hidden[comp.path or comp.name] = reason
             continue
-        held = [v for value in vars(comp).values()
-                for v in (value if isinstance(value, tuple) else (value,))]
-        for obj in held:
+        for obj in _held(comp):
             constants = getattr(obj, "unit_constants", None)
             if not callable(constants):
                 continue
@@ -192,7 +241,7 @@ def _leaf(sym, units):
     return dim
 
 
-def _check_equations(equations, units):
+def _check_equations(equations, units, numbers=None):
     """A :class:`UnitProblem` for each of ``equations`` that has one (the first found).
 
     One pass over the operations of all residuals together: each work slot carries its
@@ -221,7 +270,8 @@ def _check_equations(equations, units):
         if op == ca.OP_INPUT:
             work[slot], value, problem = inputs[args[1]], None, None
         elif op == ca.OP_CONST:
-            work[slot], value, problem = NUMBER, f.instruction_constant(k), None
+            value = f.instruction_constant(k)
+            work[slot], problem = (numbers or {}).get(value, NUMBER), None
         else:
             dims, values = [work.get(i) for i in args], [const.get(i) for i in args]
             work[slot], what = _apply(op, dims, values)
@@ -247,8 +297,9 @@ def _differ(a, b):
 def _apply(op, dims, values):
     """``(dimension of the result, problem or None)`` of operation ``op``."""
     if SELECTOR in dims:
-        if op == ca.OP_MUL or op == ca.OP_DIV:
-            return None, None
+        if op == ca.OP_MUL or op == ca.OP_DIV or (op == ca.OP_IF_ELSE_ZERO and
+                                                 dims[0] is SELECTOR):
+            return None, None  # an equation chosen by a mode, (c ? law_a : 0) + ...
         if all(d is SELECTOR or d is NUMBER for d in dims):
             return SELECTOR, None  # 1 - locked
         dims = [DIMENSIONLESS if d is SELECTOR else d for d in dims]

@@ -63,6 +63,12 @@ class Fluid:
     def rho_g(self):
         return self.rho * self.g
 
+    def unit_constants(self):
+        """The properties that enter equations as plain numbers, with their units
+        (what the unit check of :func:`benchtwin.check_units` cannot see in them)."""
+        return {"rho": (self.rho, "kg/m3"), "g": (self.g, "m/s2"),
+                "p_ambient": (self.p_ambient, "Pa"), "nu": (self.nu, "m2/s")}
+
 
 WATER = Fluid()
 
