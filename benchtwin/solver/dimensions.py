@@ -41,12 +41,16 @@ class UnitProblem:
     operation: str        # 'the two sides', 'a sum', 'exp', ...
     dimensions: tuple     # the operands' Dimensions
 
-    def describe(self):
+    def describe(self, width=200):
+        """The equation (cut to ``width`` characters) and, below it, what does not fit."""
         if len(self.dimensions) == 1:
             what = f"takes {self.dimensions[0].text()}, which must be dimensionless"
         else:
             what = " against ".join(d.text() for d in self.dimensions)
-        return f"{self.equation.describe()}\n    {self.operation}: {what}"
+        text = self.equation.describe()
+        if len(text) > width:
+            text = text[:width - 3] + "..."
+        return f"{text}\n    {self.operation}: {what}"
 
 
 @dataclass
