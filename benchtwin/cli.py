@@ -204,6 +204,8 @@ def build_parser():
     p.add_argument("data", help="CSV of measurements, time_s column first")
     p.add_argument("--json", help="JSON report (default: DATA_report.json)")
     p.add_argument("--plot", help="PNG report (default: none)")
+    p.add_argument("--csv", help="CSV of the measured signals beside the nominal and the "
+                                 "final model, per sample (default: none)")
     p.add_argument("--map", action="extend", nargs="+", default=[], metavar="COLUMN=VARIABLE",
                    help="map a data column to a variable path (repeatable)")
     p.set_defaults(func=cmd_discover)
@@ -503,9 +505,11 @@ def cmd_discover(args):
     _check_output(args, "--json", json_path, ".json")
     if args.plot:
         _check_output(args, "--plot", args.plot, ".png", plot=True)
+    if args.csv:
+        _check_output(args, "--csv", args.csv, ".csv")
     from .discovery import discover_cli  # lazy: calibration machinery loads only here
-    discover_cli(args.system, args.data, json_path, args.plot, mapping)
-    print(f"wrote {json_path}" + (f" and {args.plot}" if args.plot else ""))
+    discover_cli(args.system, args.data, json_path, args.plot, mapping, args.csv)
+    print("wrote " + ", ".join(p for p in (json_path, args.plot, args.csv) if p))
     return 0
 
 

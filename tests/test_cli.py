@@ -239,12 +239,12 @@ def test_discover_delegates_with_mapping(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(benchtwin.discovery, "discover_cli",
                         lambda *a: calls.append(a), raising=False)
     argv = ["discover", "cooling_loop", "data.csv", "--json", "r.json", "--plot", "r.png",
-            "--map", "T_out_K=radiator.T", "--map", "Q_m3_s=pump.V_flow"]
+            "--map", "T_out_K=radiator.T", "--map", "Q_m3_s=pump.V_flow", "--csv", "r.csv"]
     assert main(argv) == 0
     assert calls == [("cooling_loop", "data.csv", "r.json", "r.png",
-                      {"T_out_K": "radiator.T", "Q_m3_s": "pump.V_flow"})]
+                      {"T_out_K": "radiator.T", "Q_m3_s": "pump.V_flow"}, "r.csv")]
     assert main(["discover", "s", "d.csv"]) == 0  # no --plot: no figure, report beside
-    assert calls[-1] == ("s", "d.csv", "d_report.json", None, {})
+    assert calls[-1] == ("s", "d.csv", "d_report.json", None, {}, None)
     assert main(["discover", "s", "d.csv", "--map", "no_equals_sign"]) == 2
     assert "COLUMN=VARIABLE" in capsys.readouterr().err
 

@@ -122,6 +122,7 @@ def test_steady_refuses_a_directory_as_output_but_creates_missing_ones(tmp_path,
     ("--json", "somedir", "is a directory"),
     ("--plot", "r.xyz", "matplotlib cannot write .xyz files"),
     ("--plot", "nodir/r.png", "directory nodir does not exist"),
+    ("--csv", "nodir/r.csv", "directory nodir does not exist"),
 ])
 def test_discover_refuses_an_output_path_before_calibrating(tmp_path, capsys, monkeypatch,
                                                             option, path, what):

@@ -108,8 +108,13 @@ def test_cli_entry_writes_report_and_plot(tmp_path):
     data = tmp_path / "rundown.csv"
     frame.to_csv(data, index=False)
     rep = discover_cli("engine_coastdown", str(data), str(tmp_path / "r.json"),
-                       str(tmp_path / "r.png"))
+                       str(tmp_path / "r.png"), csv_path=str(tmp_path / "r.csv"))
     on_disk = json.loads((tmp_path / "r.json").read_text())
+    import pandas as pd
+    table = pd.read_csv(tmp_path / "r.csv")
+    assert list(table.columns) == ["time_s", "omega_rad_s", "nominal.omega_rad_s",
+                                   "final.omega_rad_s"]
+    assert len(table) == len(frame) and np.allclose(table.omega_rad_s, frame.omega_rad_s)
     assert on_disk["added"] == rep["added"] == ["coulomb_friction"]
     assert REQUIRED_KEYS <= set(on_disk)
     assert all({"signal", "start_s", "end_s"} <= set(w) for w in on_disk["windows"])

@@ -96,8 +96,9 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     return result
 
 
-def discover_cli(system, data_path, json_path, plot_path, mapping=None):
-    """``benchtwin discover``: run :func:`discover`, write REPORT.json and the plot.
+def discover_cli(system, data_path, json_path, plot_path, mapping=None, csv_path=None):
+    """``benchtwin discover``: run :func:`discover`, write REPORT.json, the plot and the
+    table of measured against modelled signals.
 
     Parameters
     ----------
@@ -108,15 +109,20 @@ def discover_cli(system, data_path, json_path, plot_path, mapping=None):
     json_path, plot_path : str
         Where to write the report and the figure (``plot_path`` None: no plot).
     mapping : dict column -> variable, optional
+    csv_path : str, optional
+        Where to write :func:`~.report.prediction_table` (measured, nominal and final
+        model per measured column, one row per sample); None: not written.
 
     Returns
     -------
     dict
         The report.
     """
-    from .report import write_json, write_plot
+    from .report import prediction_table, write_json, write_plot
     result = discover(system, data_path, mapping=mapping or None)
     write_json(result.report, json_path)
     if plot_path:
         write_plot(result, plot_path)
+    if csv_path:
+        prediction_table(result).to_csv(csv_path, index=False)
     return result.report
