@@ -85,9 +85,9 @@ class Medium:
 
     def unit_constants(self):
         """The properties that enter equations as plain numbers, with their units
-        (what the unit check of :func:`benchtwin.check_units` cannot see in them)."""
-        return {"rho": (self.rho0, "kg/m3"), "cp": (self.cp, "J/(kg.K)"),
-                "mu": (self.mu0, "Pa.s")}
+        (what the unit check of :func:`benchtwin.check_units` cannot see in them). Not
+        the viscosity: its 1e-3 Pa s could not be told from a 1e-3 written elsewhere."""
+        return {"rho": (self.rho0, "kg/m3"), "cp": (self.cp, "J/(kg.K)")}
 
     def h(self, T):
         """Specific enthalpy (J/kg) at temperature ``T`` (K)."""
