@@ -172,6 +172,8 @@ def test_cooling_loop_monte_carlo_same_everywhere():
     ({"metrics": {"T": "mass.Tx"}}, "metric 'T': no variable 'mass.Tx' in the system's results; "
                                     "did you mean mass.T"),
     ({"signals": ["mass.Tx"]}, "signal: no variable 'mass.Tx'"),
+    ({"inputs": {"heater.Q": 5.0}}, "inputs: no input named 'heater.Q'; the system's inputs "
+                                    "are none"),
     ({"t_end": None}, "t_end must be numbers of seconds"),
     ({"dt": 0.0}, "dt must be a positive number"),
     ({"cases": pd.DataFrame({"wall.G": [1.0, "fast"]})}, "case 1: wall.G is 'fast', not a number"),

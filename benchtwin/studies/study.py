@@ -180,8 +180,9 @@ class Study:
 
 def _check_spec(compiled, cases, spec):
     """Refuse, before any case runs, what would fail every case alike: a case column that
-    is neither a parameter nor an input (unless an inputs function reads it), a metric or
-    signal path the results lack, a horizon or tolerance the simulation refuses."""
+    is neither a parameter nor an input (unless an inputs function reads it), an input
+    the system lacks, a metric or signal path the results lack, a horizon or tolerance
+    the simulation refuses."""
     p_paths, u_paths = compiled.info.p_paths, compiled.info.u_paths
     for column in cases.columns:
         text = pd.to_numeric(cases[column], errors="coerce").isna() & cases[column].notna()
@@ -197,6 +198,13 @@ def _check_spec(compiled, cases, spec):
                     f"system" + did_you_mean(str(column), p_paths + u_paths),
                     hint="name a parameter by its path (radiator.UA), or give inputs= a "
                          "function of the case's values that reads this column")
+    if isinstance(spec.inputs, dict):
+        for name in spec.inputs:
+            if name not in u_paths:
+                raise InputError(f"inputs: no input named {name!r}; the system's inputs are "
+                                 f"{', '.join(u_paths) or 'none'}"
+                                 + did_you_mean(str(name), u_paths),
+                                 hint="give the inputs by their paths")
     paths = compiled.result_paths
     for what, path in [(f"metric {name!r}", m) for name, m in spec.metrics.items()
                        if not callable(m)] + [("signal", p) for p in spec.signals]:
