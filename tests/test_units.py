@@ -92,7 +92,11 @@ def test_numbers_take_the_dimension_a_sum_gives_them_and_products_with_them_are_
 
     s = bt.Component("s")
     s.offsets = Offsets("offsets")
-    assert bt.check_units(s).consistent
+    report = bt.check_units(s)
+    # 1/2 m v^2 and 4186 v are not known: those two equations are checked in part only,
+    # and the report says so (the others: the temperature, the unconnected port's flow)
+    assert report.consistent and (report.n_full, report.n_checked) == (2, 4)
+    assert "2 of them in full" in report.describe()
 
     class Momentum(Offsets):
         def equations(self):
@@ -185,6 +189,9 @@ def test_every_bundled_example_balances_its_units(name):
     assert sorted(media + tables) == sorted(report.unchecked)
     assert bool(media) == (name in UNIT_MEDIUM) and report.n_checked > 0
     assert report.n_checked > report.n_equations / 3
+    # most equations are checked term by term; the thermal RC has no number at all
+    assert report.n_checked / 2 < report.n_full <= report.n_checked
+    assert name != "thermal_rc" or report.n_full == report.n_checked
 
 
 def test_a_regulator_gain_has_the_unit_of_output_per_error():

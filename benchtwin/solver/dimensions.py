@@ -56,14 +56,15 @@ class UnitProblem:
 @dataclass
 class UnitReport:
     """What :func:`check_units` found: ``problems`` (a list of :class:`UnitProblem`), the
-    number of equations, the declarations whose unit could not be read, and the
-    components whose equations were not read."""
+    number of equations, the declarations whose unit could not be read, the components
+    whose equations were not read, and how many of those read were checked in full."""
 
     problems: list
     n_equations: int
     unreadable: dict      # unit string -> paths declared with it
     unchecked: dict       # component path -> why its equations were not read
     n_skipped: int = 0    # the equations of those components
+    n_full: int = 0       # equations read whose every term's dimension was known
 
     @property
     def consistent(self):
@@ -77,13 +78,15 @@ class UnitReport:
 
     def describe(self):
         read = f" (of {self.n_equations})" if self.n_skipped else ""
+        full = (f"; {self.n_full} of them in full (in the others a number of unknown unit "
+                "or a mode leaves a term unchecked)") if self.n_full < self.n_checked else ""
         if self.consistent:
             every = "all" if not self.n_skipped else "the"
-            text = f"units: consistent in {every} {self.n_checked} equations read{read}"
+            text = f"units: consistent in {every} {self.n_checked} equations read{read}{full}"
         else:
             n = len(self.problems)
             text = (f"units: {n} of the {self.n_checked} equations read{read} "
-                    f"{'mixes' if n == 1 else 'mix'} dimensions:\n"
+                    f"{'mixes' if n == 1 else 'mix'} dimensions{full}:\n"
                     + "\n".join("  " + p.describe() for p in self.problems))
         by_reason = {}
         for path, why in self.unchecked.items():
@@ -142,13 +145,16 @@ def check_units(system):
             numbers = numbers_of.get(eq.origin, {})
             key = tuple(sorted(numbers.items()))
             groups.setdefault(key, (numbers, []))[1].append(eq)
-    problems = [p for numbers, eqs in groups.values()
-                for p in _check_equations(eqs, units, numbers)]
+    problems, n_full = [], 0
+    for numbers, eqs in groups.values():
+        found, full = _check_equations(eqs, units, numbers)
+        problems += found
+        n_full += full
     order = {id(eq): k for k, eq in enumerate(flat.equations)}
     problems.sort(key=lambda p: order[id(p.equation)])
     n_read = sum(len(eqs) for _, eqs in groups.values())
     return UnitReport(problems, len(flat.equations), unreadable, unchecked,
-                      len(flat.equations) - n_read)
+                      len(flat.equations) - n_read, n_full)
 
 
 def _held(comp):
@@ -254,12 +260,14 @@ def _check_equations(equations, units, numbers=None):
     """
     residuals = [e.residual for e in equations]
     if not residuals:
-        return []
+        return [], 0
     syms = ca.symvar(ca.vertcat(*residuals))
     f = ca.Function("residuals", [ca.vertcat(*syms)], [ca.vertcat(*residuals)])
     inputs = [_leaf(sym, units) for sym in syms]
-    work, const, below, made_by = {}, {}, {}, {}
-    problems = []
+    # per work slot: dimension, value (a number's), first problem below, the operation
+    # that made it, and whether a term below it was not known (checked in part only)
+    work, const, below, made_by, partial = {}, {}, {}, {}, {}
+    problems, n_full = [], 0
     for k in range(f.n_instructions()):
         op, args, out = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
         if op == ca.OP_OUTPUT:
@@ -269,25 +277,28 @@ def _check_equations(equations, units, numbers=None):
                 if where == made_by.get(args[0]) and what == "a difference":
                     what = "the two sides"  # the residual's own lhs - rhs
                 problems.append(UnitProblem(equations[out[1]], what, dims))
+            n_full += not partial.get(args[0])
             continue
         slot = out[0]
         if op == ca.OP_INPUT:
             work[slot], value, problem = inputs[args[1]], None, None
+            part = work[slot] is None
         elif op == ca.OP_CONST:
             value = f.instruction_constant(k)
-            work[slot], problem = (numbers or {}).get(value, NUMBER), None
+            work[slot], problem, part = (numbers or {}).get(value, NUMBER), None, False
         else:
             dims, values = [work.get(i) for i in args], [const.get(i) for i in args]
             work[slot], what = _apply(op, dims, values)
             problem = (k, what, tuple(d for d in dims if _known(d))) if what else \
                 next((below[i] for i in args if below.get(i) is not None), None)
             value = _fold(op, values)
-        below[slot], made_by[slot] = problem, k
+            part = work[slot] is None or any(partial.get(i) for i in args)
+        below[slot], made_by[slot], partial[slot] = problem, k, part
         if value is None:
             const.pop(slot, None)
         else:
             const[slot] = value
-    return problems
+    return problems, n_full
 
 
 def _known(d):
