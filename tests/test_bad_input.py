@@ -415,3 +415,17 @@ def test_a_result_is_read_by_variable_path():
         res[3]  # gave "unsupported operand type(s) for +: 'int' and 'str'"
     with pytest.raises(InputError, match="plot.. needs the variables to plot"):
         res.plot()  # drew empty axes, and matplotlib warned of a legend without labels
+
+
+def test_what_is_not_a_system_is_named_by_each_entry_point():
+    # build(42) and flatten(42) ended in AttributeErrors about __dict__ and walk
+    for call, words in ((lambda: bt.build(42), "build() takes a Component, got int 42"),
+                        (lambda: bt.flatten("rc"), "flatten() takes a Component, got str"),
+                        (lambda: bt.steady_state(None), "steady_state() takes a Component"),
+                        (lambda: bt.check_units(3.0), "check_units() takes a Component")):
+        with pytest.raises(InputError, match=words.replace("(", r"\(").replace(")", r"\)")):
+            call()
+    built = bt.build(rc())
+    with pytest.raises(InputError, match="built already"):
+        bt.build(built)
+    assert bt.check_units(built).consistent  # the system it was built of, as written

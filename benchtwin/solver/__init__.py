@@ -51,6 +51,13 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
     Where the time went: :attr:`CompiledSystem.build_seconds`, also logged at INFO level
     by the ``benchtwin.build`` logger.
     """
+    if not isinstance(system, Component):
+        built = isinstance(system, CompiledSystem)
+        raise InputError(f"build() takes a Component, got {type(system).__name__}"
+                         + ("" if built else f" {system!r:.40}"),
+                         hint="this one is built already: simulate it, or build the "
+                              "Component it came from" if built else
+                              "pass the system object itself, e.g. build(system)")
     from .structure import USE_CSE  # read now: a test or benchmark may have changed it
     merge = USE_CSE if merge_common is None else merge_common
     tunable = tunable_paths(tunable)
@@ -127,6 +134,10 @@ def simulate(system, t_end, compile_c=False, tunable=None, **kw):
 def steady_state(system, inputs=None, params=None, t=0.0):
     """Steady state of ``system`` with constant ``inputs`` ({path: value})."""
     import numpy as np
+    if not isinstance(system, (CompiledSystem, Component)):
+        raise InputError(f"steady_state() takes a Component or a CompiledSystem, got "
+                         f"{type(system).__name__} {system!r:.40}",
+                         hint="pass the system object itself, e.g. steady_state(system)")
     csys = system if isinstance(system, CompiledSystem) else build(system)
     sim = Simulator(csys)
     p = sim.parameter_vector(params)

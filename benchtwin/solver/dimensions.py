@@ -28,8 +28,10 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ..components.component import Component
 from ..components.units import DIMENSIONLESS, dimension
 from ..components.variables import DerivativeOf, lookup, time
+from ..errors import InputError
 from .flatten import flatten
 
 
@@ -125,7 +127,8 @@ SELECTOR = "selector"
 
 
 def check_units(system):
-    """Check every equation of ``system`` (a Component) for consistent dimensions.
+    """Check every equation of ``system`` (a Component, or the CompiledSystem built of
+    one) for consistent dimensions.
 
     Returns
     -------
@@ -133,7 +136,12 @@ def check_units(system):
         ``problems`` names each equation (component, label, the equation with its
         variables' paths) and the dimensions that do not fit.
     """
-    flat = flatten(system)
+    root = getattr(getattr(getattr(system, "sdae", None), "flat", None), "root", system)
+    if not isinstance(root, Component):
+        raise InputError(f"check_units() takes a Component or a CompiledSystem, got "
+                         f"{type(system).__name__} {system!r:.40}",
+                         hint="pass the system object itself")
+    flat = flatten(root)  # as written, not as built
     units, unreadable = _symbol_dimensions(flat)
     unchecked = _hidden_units(flat)
     # the equations of parts that hold the same constants (one medium) are read together,
