@@ -429,3 +429,24 @@ def test_what_is_not_a_system_is_named_by_each_entry_point():
     with pytest.raises(InputError, match="built already"):
         bt.build(built)
     assert bt.check_units(built).consistent  # the system it was built of, as written
+
+
+def test_the_other_entry_points_name_what_is_not_a_system_and_exports_take_one():
+    from benchtwin.io.graph import component_graph, equation_graph
+    from benchtwin.io.latex import latex_document, markdown_document
+    from benchtwin.solver import Simulator
+    from benchtwin.studies import Study, grid
+    for call, words in ((lambda: bt.structure(42), "structure() takes the FlatModel"),
+                        (lambda: Simulator(42), "Simulator() takes a CompiledSystem"),
+                        (lambda: Study(42, grid(**{"a.b": [1.0]}), 1.0), "a study takes"),
+                        (lambda: latex_document("rc"), "latex_document() takes a Component"),
+                        (lambda: equation_graph(None), "equation_graph() takes a Component")):
+        with pytest.raises(InputError, match=words.replace("(", r"\(").replace(")", r"\)")):
+            call()
+    # the exports take the system as the user holds it, built or not
+    system = rc()
+    assert equation_graph(system).number_of_nodes() == \
+        equation_graph(bt.build(system)).number_of_nodes() > 0
+    assert component_graph(system).number_of_nodes() > 0
+    assert latex_document(system) == latex_document(bt.flatten(system))
+    assert "mass" in markdown_document(bt.build(system))

@@ -28,6 +28,7 @@ from ..components.variables import (DerivativeOf, Discrete, derivative_symbol, l
 from ..solver.blt import blt
 from ..solver.incidence import incidence
 from ..solver.matching import maximum_matching
+from .models import as_model, as_structured
 
 FORMATS = ("graphml", "dot", "json")
 
@@ -43,7 +44,7 @@ def equation_graph(sdae):
 
     Parameters
     ----------
-    sdae : StructuredDAE
+    sdae : StructuredDAE (or a Component, CompiledSystem or FlatModel, built first)
         The structured system; its ``equations`` (after alias elimination,
         before symbolic solving) and ``blocks`` are drawn. A build's explicit
         definitions (``V_flow == m_flow / rho``) were substituted before: they are
@@ -65,6 +66,7 @@ def equation_graph(sdae):
         Graph attributes: ``system``, ``graph_kind`` ('equations'),
         ``blt`` ('structure' or 'recomputed'), counts.
     """
+    sdae = as_structured(sdae, "equation_graph")
     eqs = list(sdae.equations)
     res = [e.residual for e in eqs]
     unknowns, blocks, blt_source = _blocks_of(sdae, res)
@@ -274,7 +276,7 @@ def component_graph(model):
 
     Parameters
     ----------
-    model : FlatModel or StructuredDAE
+    model : Component, CompiledSystem, FlatModel or StructuredDAE
 
     Returns
     -------
@@ -288,6 +290,7 @@ def component_graph(model):
         to a set, naming the ``ports``; edges ``edge_type='contains'`` join
         a parent to a child.
     """
+    model = as_model(model, "component_graph")
     flat = getattr(model, "flat", None) or model
     g = nx.Graph()
     g.graph.update(system=flat.name, graph_kind="components",

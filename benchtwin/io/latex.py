@@ -22,6 +22,7 @@ from sympy.logic.boolalg import BooleanAtom, BooleanFunction
 
 from ..components.variables import symbol_path
 from ..solver.flatten import flatten
+from .models import as_model
 
 #: sympy values that are truth values (a sympy Symbol is also a Boolean, so not that)
 _LOGICAL = (Relational, BooleanFunction, BooleanAtom)
@@ -561,9 +562,10 @@ def _symbols_table(flat, sdae):
     return rows
 
 
-def _split(model):
+def _split(model, what):
     """``(flat model to print, StructuredDAE or None)``. A build flattened with each
     class's definitions substituted; the document prints the equations as written."""
+    model = as_model(model, what)
     flat = getattr(model, "flat", None)
     if flat is None:
         return model, None
@@ -585,14 +587,15 @@ def markdown_document(model):
 
     Parameters
     ----------
-    model : StructuredDAE or FlatModel
-        A StructuredDAE also prints the reduced system that is integrated.
+    model : Component, CompiledSystem, StructuredDAE or FlatModel
+        A StructuredDAE (or a CompiledSystem) also prints the reduced system that is
+        integrated.
 
     Returns
     -------
     str
     """
-    flat, sdae = _split(model)
+    flat, sdae = _split(model, "markdown_document")
     out = [f"# {flat.name}: equations", ""]
     n_eq, n_var = len(flat.equations), len(flat.variables)
     out.append(f"{n_eq} flat equations in {n_var} unknowns, {len(flat.parameters)} parameters, "
@@ -632,7 +635,7 @@ def latex_document(model, standalone=True):
 
     Parameters
     ----------
-    model : StructuredDAE or FlatModel
+    model : Component, CompiledSystem, StructuredDAE or FlatModel
     standalone : bool
         Wrap in ``\\documentclass{article}`` with amsmath.
 
@@ -640,7 +643,7 @@ def latex_document(model, standalone=True):
     -------
     str
     """
-    flat, sdae = _split(model)
+    flat, sdae = _split(model, "latex_document")
     out = [r"\section*{" + _escape(flat.name) + ": equations}"]
     for heading, _comp, eqs in equation_groups(flat):
         out.append(r"\subsection*{" + _escape(heading) + "}")

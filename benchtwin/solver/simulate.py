@@ -72,6 +72,10 @@ class Simulator:
     """
 
     def __init__(self, compiled):
+        if not hasattr(compiled, "info") or not hasattr(compiled, "integrator"):
+            raise InputError(f"Simulator() takes a CompiledSystem, got "
+                             f"{type(compiled).__name__} {compiled!r:.40}",
+                             hint="pass build(system), or call simulate(system, ...)")
         self.c = compiled
         self.s = compiled.info
         self._method = None  # the integration method of the run under way

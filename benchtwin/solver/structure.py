@@ -28,12 +28,12 @@ import numpy as np
 
 from ..components.variables import (DerivativeOf, declares_potential, derivative_symbol,
                                     lookup, symbol_path)
-from ..errors import InitialValueWarning, StructuralError
+from ..errors import InitialValueWarning, InputError, StructuralError
 from .alias import find_aliases
 from ..components.gcpause import gc_paused
 from .blt import Block, blt
 from .dulmage_mendelsohn import dulmage_mendelsohn
-from .flatten import FlatEquation
+from .flatten import FlatEquation, FlatModel
 from .incidence import incidence
 from .linear_elimination import eliminate_linear_only
 from .linear_forms import LinearForms
@@ -144,6 +144,10 @@ def structure(flat, merge_common=None, keep_potentials=False):
     build (0.22 s of the 999-component ladder's 1.5 s; its simulation 25 %
     faster). ``None`` means :data:`USE_CSE` (on); ``False`` builds fastest.
     """
+    if not isinstance(flat, FlatModel):
+        raise InputError(f"structure() takes the FlatModel of flatten(system), got "
+                         f"{type(flat).__name__} {flat!r:.40}",
+                         hint="call structure(flatten(system)), or build(system)")
     if merge_common is None:
         merge_common = USE_CSE
     lap = _Laps()

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from ..components.component import component_at
+from ..components.component import Component, component_at
 from ..errors import InputError
 from ..solver import CompiledSystem, Simulator, build
 from ..solver.results import did_you_mean
@@ -96,6 +96,10 @@ class Study:
                              "(see benchtwin.studies.grid, latin_hypercube, random_draws, table)")
         if isinstance(system, CompiledSystem):
             self.compiled = system
+        elif not isinstance(system, Component):
+            raise InputError(f"a study takes a Component or a CompiledSystem, got "
+                             f"{type(system).__name__} {system!r:.40}",
+                             hint="pass the system object itself")
         else:
             # no case changes a parameter its columns do not name (the others are inputs,
             # or columns an inputs function reads)
