@@ -174,8 +174,10 @@ def build_parser():
 
     p = sub.add_parser("check", parents=[common], help="structural report of an example",
                        description="Flatten and analyse the example's system; print counts, "
-                                   "states, BLT blocks, parameters and inputs.")
+                                   "states, BLT blocks, parameters, inputs and the unit check.")
     p.add_argument("example")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 2 when equations mix dimensions (for a CI job)")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("graph", parents=[common],
@@ -347,7 +349,12 @@ def _structured(spec, module=None):
 def cmd_check(args):
     from .solver.dimensions import check_units
     _name, csys = _structured(args.example)
-    print(check_report(csys.sdae, csys.build_seconds, check_units(csys.sdae.flat.root)))
+    units = check_units(csys.sdae.flat.root)
+    print(check_report(csys.sdae, csys.build_seconds, units))
+    if args.strict and not units.consistent:
+        print(f"benchtwin check: {len(units.problems)} equations mix dimensions (--strict)",
+              file=sys.stderr)
+        return 2
     return 0
 
 

@@ -201,10 +201,32 @@ def test_a_regulator_gain_has_the_unit_of_output_per_error():
     assert dimension(governor.parameters["k"].unit).text() == "s"
 
 
-def test_check_prints_the_unit_report(capsys):
+def test_check_prints_the_unit_report_and_strict_fails_on_a_mix(capsys, tmp_path):
     from benchtwin.cli import main
-    assert main(["check", "cooling_loop"]) == 0
+    assert main(["check", "cooling_loop", "--strict"]) == 0
     assert "units: consistent in all 81 equations" in capsys.readouterr().out
+    example = tmp_path / "wrong.py"
+    example.write_text(
+        "from benchtwin import Component, THERMAL, der\n"
+        "class Mass(Component):\n"
+        "    def __init__(self, name):\n"
+        "        super().__init__(name)\n"
+        "        self.port = self.port('port', THERMAL)\n"
+        "        self.C = self.parameter('C', 10.0, unit='J/K')\n"
+        "        self.T = self.variable('T', start=400.0, unit='K')\n"
+        "    def equations(self):\n"
+        "        return [self.port.T == self.T, self.C * der(self.T) == self.T]\n"
+        "def build():\n"
+        "    s = Component('s')\n"
+        "    s.mass = Mass('mass')\n"
+        "    return s\n"
+        "def run(**kw):\n"
+        "    raise NotImplementedError  # check does not run it\n")
+    assert main(["check", str(example)]) == 0  # a report
+    out = capsys.readouterr().out
+    assert "the two sides: kg.m2/s3 (W) against K" in out
+    assert main(["check", str(example), "--strict"]) == 2
+    assert "1 equations mix dimensions (--strict)" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("name", ["cooling_loop", "engine_coastdown"])
