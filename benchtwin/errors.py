@@ -119,6 +119,13 @@ class InputError(BenchtwinError, ValueError):
     code = "BT303"
 
 
+def wrong_kind(call, takes, value, hint="pass the system object itself"):
+    """The :class:`InputError` of ``call`` given ``value`` where it ``takes`` another kind
+    of object ("build() takes a Component, got int 42")."""
+    return InputError(f"{call} takes {takes}, got {type(value).__name__} {value!r:.40}",
+                      hint=hint)
+
+
 class DataFileError(BenchtwinError, ValueError):
     """A data or network file cannot be read (names file and line)."""
 

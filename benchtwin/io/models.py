@@ -1,7 +1,7 @@
 """What the exports accept: a system as the user holds it, or a stage of its build."""
 
 from ..components.component import Component
-from ..errors import InputError
+from ..errors import wrong_kind
 from ..solver.compile import CompiledSystem
 from ..solver.flatten import FlatModel, flatten
 from ..solver.structure import StructuredDAE, structure
@@ -17,9 +17,8 @@ def as_model(model, what):
         return model.sdae
     if isinstance(model, (FlatModel, StructuredDAE)):
         return model
-    raise InputError(f"{what}() takes a Component, a CompiledSystem, a FlatModel or a "
-                     f"StructuredDAE, got {type(model).__name__} {model!r:.40}",
-                     hint="pass the system object itself")
+    raise wrong_kind(f"{what}()", "a Component, a CompiledSystem, a FlatModel or a "
+                     "StructuredDAE", model)
 
 
 def as_structured(model, what):

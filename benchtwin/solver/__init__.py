@@ -12,7 +12,7 @@ The pipeline, one pass a step, each taking one object and returning a new one::
 import logging
 
 from ..components.component import Component
-from ..errors import InputError, StructuralError
+from ..errors import InputError, StructuralError, wrong_kind
 from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
 from .results import Result
@@ -52,12 +52,10 @@ def build(system, compile_c=False, merge_common=None, keep_potentials=False, tun
     by the ``benchtwin.build`` logger.
     """
     if not isinstance(system, Component):
-        built = isinstance(system, CompiledSystem)
-        raise InputError(f"build() takes a Component, got {type(system).__name__}"
-                         + ("" if built else f" {system!r:.40}"),
+        raise wrong_kind("build()", "a Component", system,
                          hint="this one is built already: simulate it, or build the "
-                              "Component it came from" if built else
-                              "pass the system object itself, e.g. build(system)")
+                              "Component it came from" if isinstance(system, CompiledSystem)
+                         else "pass the system object itself, e.g. build(system)")
     from .structure import USE_CSE  # read now: a test or benchmark may have changed it
     merge = USE_CSE if merge_common is None else merge_common
     tunable = tunable_paths(tunable)
@@ -114,8 +112,7 @@ def simulate(system, t_end, compile_c=False, tunable=None, **kw):
     :func:`build`; for a CompiledSystem it was decided when it was built).
     """
     if not isinstance(system, (CompiledSystem, Component)):
-        raise InputError(f"simulate() takes a Component or a CompiledSystem, got "
-                         f"{type(system).__name__} {system!r:.40}",
+        raise wrong_kind("simulate()", "a Component or a CompiledSystem", system,
                          hint="pass the system object itself, e.g. simulate(system, 10.0)")
     if isinstance(system, CompiledSystem):
         csys = system
@@ -135,8 +132,7 @@ def steady_state(system, inputs=None, params=None, t=0.0):
     """Steady state of ``system`` with constant ``inputs`` ({path: value})."""
     import numpy as np
     if not isinstance(system, (CompiledSystem, Component)):
-        raise InputError(f"steady_state() takes a Component or a CompiledSystem, got "
-                         f"{type(system).__name__} {system!r:.40}",
+        raise wrong_kind("steady_state()", "a Component or a CompiledSystem", system,
                          hint="pass the system object itself, e.g. steady_state(system)")
     csys = system if isinstance(system, CompiledSystem) else build(system)
     sim = Simulator(csys)

@@ -31,7 +31,7 @@ import casadi as ca
 from ..components.component import Component
 from ..components.units import DIMENSIONLESS, dimension
 from ..components.variables import DerivativeOf, lookup, time
-from ..errors import InputError
+from ..errors import wrong_kind
 from .flatten import flatten
 
 
@@ -138,9 +138,7 @@ def check_units(system):
     """
     root = getattr(getattr(getattr(system, "sdae", None), "flat", None), "root", system)
     if not isinstance(root, Component):
-        raise InputError(f"check_units() takes a Component or a CompiledSystem, got "
-                         f"{type(system).__name__} {system!r:.40}",
-                         hint="pass the system object itself")
+        raise wrong_kind("check_units()", "a Component or a CompiledSystem", system)
     flat = flatten(root)  # as written, not as built
     units, unreadable = _symbol_dimensions(flat)
     unchecked = _hidden_units(flat)

@@ -19,7 +19,7 @@ import casadi as ca
 from ..components.ports import SignalPort
 from ..components.variables import Variable, expression_text
 from ..components.component import Component
-from ..errors import ConnectionError_, InputError
+from ..errors import ConnectionError_, wrong_kind
 from ..components.gcpause import gc_paused
 from .templates import Pending, equations_of, instream_streams, materialize, replay_bound
 from . import templates
@@ -179,8 +179,7 @@ def flatten(root, interface=None, definitions=False):
     FlatModel
     """
     if not isinstance(root, Component):
-        raise InputError(f"flatten() takes a Component, got {type(root).__name__} "
-                         f"{root!r:.40}", hint="pass the system object itself")
+        raise wrong_kind("flatten()", "a Component", root)
     started = perf_counter()
     interface = interface or set()
     definitions = bool(definitions) and templates.SUBSTITUTE_DEFINITIONS

@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from ..components.variables import time as time_symbol
-from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError
+from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError, wrong_kind
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import check_times, make_signals
@@ -73,8 +73,7 @@ class Simulator:
 
     def __init__(self, compiled):
         if not hasattr(compiled, "info") or not hasattr(compiled, "integrator"):
-            raise InputError(f"Simulator() takes a CompiledSystem, got "
-                             f"{type(compiled).__name__} {compiled!r:.40}",
+            raise wrong_kind("Simulator()", "a CompiledSystem", compiled,
                              hint="pass build(system), or call simulate(system, ...)")
         self.c = compiled
         self.s = compiled.info

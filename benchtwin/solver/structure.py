@@ -28,7 +28,7 @@ import numpy as np
 
 from ..components.variables import (DerivativeOf, declares_potential, derivative_symbol,
                                     lookup, symbol_path)
-from ..errors import InitialValueWarning, InputError, StructuralError
+from ..errors import InitialValueWarning, StructuralError, wrong_kind
 from .alias import find_aliases
 from ..components.gcpause import gc_paused
 from .blt import Block, blt
@@ -145,8 +145,7 @@ def structure(flat, merge_common=None, keep_potentials=False):
     faster). ``None`` means :data:`USE_CSE` (on); ``False`` builds fastest.
     """
     if not isinstance(flat, FlatModel):
-        raise InputError(f"structure() takes the FlatModel of flatten(system), got "
-                         f"{type(flat).__name__} {flat!r:.40}",
+        raise wrong_kind("structure()", "the FlatModel of flatten(system)", flat,
                          hint="call structure(flatten(system)), or build(system)")
     if merge_common is None:
         merge_common = USE_CSE

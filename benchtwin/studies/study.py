@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import pandas as pd
 
 from ..components.component import Component, component_at
-from ..errors import InputError
+from ..errors import InputError, wrong_kind
 from ..solver import CompiledSystem, Simulator, build
 from ..solver.results import did_you_mean
 from ..solver.simulate import check_positive
@@ -97,9 +97,7 @@ class Study:
         if isinstance(system, CompiledSystem):
             self.compiled = system
         elif not isinstance(system, Component):
-            raise InputError(f"a study takes a Component or a CompiledSystem, got "
-                             f"{type(system).__name__} {system!r:.40}",
-                             hint="pass the system object itself")
+            raise wrong_kind("a study", "a Component or a CompiledSystem", system)
         else:
             # no case changes a parameter its columns do not name (the others are inputs,
             # or columns an inputs function reads)
