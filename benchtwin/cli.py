@@ -349,13 +349,35 @@ def _structured(spec, module=None):
 def cmd_check(args):
     from .solver.dimensions import check_units
     _name, csys = _structured(args.example)
-    units = check_units(csys.sdae.flat.root)
+    try:
+        units = check_units(csys.sdae.flat.root)
+    except Exception as exc:  # the structure report stands without it
+        if args.traceback:
+            raise
+        units = _UnitCheckFailed(exc)
     print(check_report(csys.sdae, csys.build_seconds, units))
     if args.strict and not units.consistent:
-        print(f"benchtwin check: {len(units.problems)} equations mix dimensions (--strict)",
+        print(f"benchtwin check: {len(units.problems)} equations mix dimensions (--strict)"
+              if units.problems else "benchtwin check: the unit check failed (--strict)",
               file=sys.stderr)
         return 2
     return 0
+
+
+class _UnitCheckFailed:
+    """What ``check`` prints where the unit check itself failed (a bug in it, not in the
+    model): the rest of the report stands."""
+
+    consistent = False
+    problems = ()
+
+    def __init__(self, exc):
+        self.exc = exc
+
+    def describe(self):
+        first = (str(self.exc).strip().splitlines() or [""])[0]
+        return (f"units: not checked: the unit check failed ({type(self.exc).__name__}: "
+                f"{first}); run with --traceback for details")
 
 
 def check_report(sdae, seconds=None, units=None):

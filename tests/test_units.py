@@ -263,3 +263,18 @@ def test_epanet_networks_balance_their_units(name):
     network = build_network(os.path.join(os.path.dirname(__file__), "data", name))
     report = bt.check_units(network.system)
     assert report.consistent and report.n_checked == report.n_equations, report.describe()
+
+
+def test_check_reports_the_structure_when_the_unit_check_itself_fails(capsys, monkeypatch):
+    import benchtwin.solver.dimensions as dimensions
+    from benchtwin.cli import main
+
+    def broken(system):
+        raise RuntimeError("an operation the check does not know")
+
+    monkeypatch.setattr(dimensions, "check_units", broken)
+    assert main(["check", "thermal_rc"]) == 0
+    out = capsys.readouterr().out
+    assert "states:" in out and "units: not checked: the unit check failed (RuntimeError: " \
+        "an operation the check does not know)" in out
+    assert main(["check", "thermal_rc", "--strict"]) == 2
