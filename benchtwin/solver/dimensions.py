@@ -163,25 +163,27 @@ def check_units(system):
                       len(flat.equations) - n_read, n_full)
 
 
-def _held(comp):
-    """The objects a component holds as attributes, tuples unpacked (its media)."""
-    return [v for value in vars(comp).values()
-            for v in (value if isinstance(value, tuple) else (value,))]
+def _declared_constants(comp):
+    """``(holder, name, value, unit, Dimension or None)`` of each constant that an object
+    ``comp`` holds as an attribute (a medium; tuples unpacked) declares with its unit
+    (``unit_constants()``)."""
+    out = []
+    for value in vars(comp).values():
+        for obj in value if isinstance(value, tuple) else (value,):
+            declared = getattr(obj, "unit_constants", None)
+            if callable(declared):
+                out += [(obj, name, float(v), unit, dimension(unit))
+                        for name, (v, unit) in declared().items()]
+    return out
 
 
 def _unit_numbers(comp):
     """number -> Dimension: the constants with units that objects ``comp`` holds declare
-    (``unit_constants()``: a medium's rho, cp, mu), their reciprocals, and their products
+    (``unit_constants()``: a medium's rho and cp), their reciprocals, and their products
     and quotients two by two (``rho cp`` is one number in an energy balance). A number
     two of them would give with different units is left out."""
-    constants = []
-    for obj in _held(comp):
-        declared = getattr(obj, "unit_constants", None)
-        if callable(declared):
-            for value, unit in declared().values():
-                dim = dimension(unit)
-                if dim is not None and value not in (0.0, 1.0, -1.0):
-                    constants.append((float(value), dim))
+    constants = [(v, d) for _, _, v, _, d in _declared_constants(comp)
+                 if d is not None and v not in (0.0, 1.0, -1.0)]
     table = {}
 
     def put(value, dim):
@@ -208,16 +210,14 @@ def _hidden_units(flat):
         if isinstance(reason, str):
             hidden[comp.path or comp.name] = reason
             continue
-        for obj in _held(comp):
-            constants = getattr(obj, "unit_constants", None)
-            if not callable(constants):
-                continue
-            ones = [f"{name} = 1 {unit}" for name, (value, unit) in constants().items()
-                    if value == 1.0 and dimension(unit) not in (None, DIMENSIONLESS)]
-            if ones:
-                hidden[comp.path or comp.name] = \
-                    f"{getattr(obj, 'name', type(obj).__name__)} has {', '.join(ones)}, " \
-                    "numbers of value 1 that leave no trace in the equations"
+        ones = {}  # holder -> its constants of value 1
+        for obj, name, value, unit, dim in _declared_constants(comp):
+            if value == 1.0 and dim not in (None, DIMENSIONLESS):
+                ones.setdefault(id(obj), (obj, []))[1].append(f"{name} = 1 {unit}")
+        for obj, named in ones.values():
+            hidden[comp.path or comp.name] = \
+                f"{getattr(obj, 'name', type(obj).__name__)} has {', '.join(named)}, " \
+                "numbers of value 1 that leave no trace in the equations"
     return hidden
 
 
