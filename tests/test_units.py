@@ -20,6 +20,9 @@ from benchtwin.library.thermal import FixedTemperature, ThermalConductor
     ("J/(kg.K)", "m2/(s2.K)"), ("m3/(s.Pa)", "m4.s/kg"), ("Pa.s2/m6", "kg/m7"),
     ("N.m.s/rad", "kg.m2/s"), ("rpm", "1/s"), ("1/min", "1/s"), ("s-1", "1/s"),
     ("kg/m^3", "kg/m3"), ("mm", "m"), ("W/K", "kg.m2/(s3.K)"),
+    ("mH", "kg.m2/(s2.A2)"), ("Ohm.s", "kg.m2/(s2.A2)"), ("uF", "s4.A2/(kg.m2)"),
+    ("A.s/V", "s4.A2/(kg.m2)"), ("A.h", "s.A"), ("N.m/A", "kg.m2/(s2.A)"),
+    ("V.s/rad", "kg.m2/(s2.A)"),
 ])
 def test_unit_strings_read_as_si_dimensions(unit, base):
     assert dimension(unit).text() == base
@@ -173,7 +176,7 @@ def test_a_mode_flag_may_select_equations_of_two_kinds_but_each_must_balance():
 EXAMPLES = ["thermal_rc", "cooling_loop", "engine_coastdown", "engine_cooling",
             "engine_cycle", "engine_exhaust", "engine_frequency_control",
             "engine_step_loading", "indirect_cooling", "parallel_cooling", "pump_dropout",
-            "simple_cooling"]
+            "simple_cooling", "electric_pump"]
 #: Modelica FluidHeatFlow's classics use its unit medium (every property 1)
 UNIT_MEDIUM = {"indirect_cooling", "parallel_cooling", "pump_dropout", "simple_cooling"}
 

@@ -33,6 +33,12 @@ class Domain:
         True where the potential is only defined relative to a reference (a
         hydraulic pressure level): every connected network of the domain
         must contain a port declared as reference.
+    reference_hint : str
+        How to fix a network without one, for the error message.
+    reference_name, level_name : str
+        What the error calls the reference and what it leaves undetermined
+        ("pressure reference", "pressure level"; a circuit's "ground",
+        "potential level").
     """
 
     name: str
@@ -41,6 +47,8 @@ class Domain:
     streams: tuple = field(default=())
     needs_reference: bool = False
     reference_hint: str = ""
+    reference_name: str = "pressure reference"
+    level_name: str = "pressure level"
 
 
 HYDRAULIC = Domain("hydraulic", ("p", "Pa", 1e5, 1e5), ("m_flow", "kg/s", 1.0),
@@ -54,7 +62,12 @@ THERMOFLUID = Domain("thermofluid", ("p", "Pa", 1e5, 1e5), ("m_flow", "kg/s", 1.
 THERMAL = Domain("thermal", ("T", "K", 300.0, 293.15), ("Q_flow", "W", 1e3))
 ROTATIONAL = Domain("rotational", ("w", "rad/s", 100.0, 0.0), ("tau", "N.m", 10.0))
 TRANSLATIONAL = Domain("translational", ("v", "m/s", 1.0, 0.0), ("f", "N", 10.0))
-ELECTRICAL = Domain("electrical", ("v", "V", 1.0, 0.0), ("i", "A", 1.0))
+#: a circuit's potentials are fixed only against a ground, as a network's pressures are
+#: against a tank
+ELECTRICAL = Domain("electrical", ("v", "V", 1.0, 0.0), ("i", "A", 1.0), needs_reference=True,
+                    reference_hint="connect a Ground (benchtwin.library.electrical.Ground) "
+                                   "to it", reference_name="ground",
+                    level_name="potential level")
 GAS = Domain("gas", ("p", "Pa", 1e5, 1e5), ("m_flow", "kg/s", 0.01),
              streams=(("h_outflow", "J/kg", 3e5, 3e5), ("X_outflow", "1", 1.0, 0.0)),
              needs_reference=False)

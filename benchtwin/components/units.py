@@ -83,6 +83,8 @@ ATOMS = {
     "cd": _dim(cd=1),
     "N": _N, "J": _J, "Wh": _J, "W": _W, "Pa": _PA, "bar": _PA, "V": _V,
     "Ohm": _V / _dim(A=1), "ohm": _V / _dim(A=1), "C": _dim(A=1, s=1),
+    "S": _dim(A=1) / _V, "F": _dim(A=1, s=1) / _V, "H": _V * _dim(s=1) / _dim(A=1),
+    "Wb": _V * _dim(s=1),
     "Hz": _dim(s=-1), "rpm": _dim(s=-1), "L": _dim(m=3), "l": _dim(m=3),
 }
 #: SI prefixes accepted before an atom (kPa, mm, kW, um)

@@ -1,8 +1,8 @@
 """Domain checks before the matching: potential networks need a reference.
 
-A hydraulic network fixes pressure differences only; without a port that
-sets the pressure level (an expansion tank, a boundary) the system is
-singular, and the matching would blame some arbitrary equation. Checked
+A hydraulic network fixes pressure differences only, a circuit voltage
+differences only; without a port that sets the level (an expansion tank, a
+boundary, a ground) the system is singular, and the matching would blame some arbitrary equation. Checked
 here in domain terms: each connected network of a domain with
 ``needs_reference`` must contain a reference port.
 """
@@ -35,22 +35,37 @@ def check_references(flat):
             ks = [set_of[id(comp.ports[n])] for n in group
                   if n in comp.ports and id(comp.ports[n]) in set_of]
             for a, b in zip(ks, ks[1:]):
-                rows.append(nodes[a])
-                cols.append(nodes[b])
+                # a part with a circuit and a coolant port joins neither to the other
+                if _kind(flat, a) == _kind(flat, b):
+                    rows.append(nodes[a])
+                    cols.append(nodes[b])
     n = len(nodes)
     graph = coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(n, n))
     _, label = connected_components(graph, directed=False)
     members = {}
     for k, node in nodes.items():  # in increasing k: networks ordered by their first set
         members.setdefault(label[node], []).append(k)
-    networks = list(members.values())
-    if len(networks) > 0 and any(_has_reference(flat, n) for n in networks):
+    by_kind = {}
+    for network in members.values():
+        by_kind.setdefault(_kind(flat, network[0]), []).append(network)
+    for networks in by_kind.values():
+        _check_kind(flat, networks)
+
+
+def _kind(flat, k):
+    """What kind of reference connection set ``k`` needs (a tank's, a ground)."""
+    return flat.sets[k].ports[0].domain.reference_name
+
+
+def _check_kind(flat, networks):
+    """Every network of one kind needs its reference; name the first that has none."""
+    if any(_has_reference(flat, n) for n in networks):
         for n in networks:
             if not _has_reference(flat, n):
                 ports = _ports(flat, n)
                 raise NetworkReferenceError(
                     f"floating {ports[0].domain.name} sub-network: "
-                    f"{_describe(ports)} is not connected to any pressure reference "
+                    f"{_describe(ports)} is not connected to any {ports[0].domain.reference_name} "
                     f"(the rest of the system has one at {_reference_paths(flat, networks)})",
                     hint=f"connect it to the main circuit, or {ports[0].domain.reference_hint}",
                     ports=[p.path for p in ports])
@@ -58,8 +73,8 @@ def check_references(flat):
     n = networks[0]
     ports = _ports(flat, n)
     raise NetworkReferenceError(
-        f"the {ports[0].domain.name} network {_describe(ports)} has no pressure reference, "
-        "so its pressure level is undetermined",
+        f"the {ports[0].domain.name} network {_describe(ports)} has no "
+        f"{ports[0].domain.reference_name}, so its {ports[0].domain.level_name} is undetermined",
         hint=ports[0].domain.reference_hint, ports=[p.path for p in ports])
 
 

@@ -1,0 +1,18 @@
+"""Analog electrical parts (connector: potential ``v`` V, current ``i`` A into the part).
+
+Enough to drive a cooling system's electric pump or fan, or to load an engine
+with an alternator: resistor (with an optional heat port), capacitor,
+inductor, ground, sources, meters, a battery and a permanent-magnet DC motor.
+Every circuit needs a :class:`Ground`.
+"""
+
+from .basic import EMF, Capacitor, Ground, Inductor, Resistor
+from .interfaces import OnePort, TwoPin
+from .machines import DCMotor
+from .sensors import CurrentSensor, VoltageSensor
+from .sources import ConstantCurrent, ConstantVoltage, SignalCurrent, SignalVoltage
+from .storage import Battery
+
+__all__ = ["Ground", "Resistor", "Capacitor", "Inductor", "EMF", "ConstantVoltage",
+           "SignalVoltage", "ConstantCurrent", "SignalCurrent", "VoltageSensor",
+           "CurrentSensor", "Battery", "DCMotor", "OnePort", "TwoPin"]

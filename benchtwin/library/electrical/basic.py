@@ -1,0 +1,120 @@
+"""Ground, resistor (optionally heating a thermal port), capacitor, inductor and the
+electromotive force that couples a circuit to a rotating shaft."""
+
+from ...components import ELECTRICAL, ROTATIONAL, THERMAL, Component, der
+from .interfaces import OnePort, TwoPin
+
+
+class Ground(Component):
+    """Reference potential: ``p.v = 0`` (V). Every circuit needs one."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.p = self.port("p", ELECTRICAL, reference=True, description="ground pin")
+
+    def equations(self):
+        return [self.p.v == 0]
+
+
+class Resistor(OnePort):
+    """Ohm's law ``v = R_actual i`` with ``R_actual = R (1 + alpha (T - T_ref))``.
+
+    Parameters
+    ----------
+    R : float, Ohm, >= 0
+        Resistance at ``T_ref``.
+    T_ref : float, K, > 0
+        Reference temperature of ``R`` (default 300.15 K).
+    alpha : float, 1/K
+        Temperature coefficient (copper: 3.9e-3 1/K; default 0).
+    heat_port : bool
+        False (default): the resistor sits at ``T_ref`` and its heat leaves the
+        model. True: a THERMAL ``heat_port`` gives the resistor its temperature
+        and receives its Joule heat ``v i`` (W), so a winding can warm up.
+
+    Variables: ``v`` (V), ``i`` (A), ``R_actual`` (Ohm), ``LossPower`` (W, ``v i``).
+    """
+
+    def __init__(self, name, *, R, T_ref=300.15, alpha=0.0, heat_port=False, i_start=0.0):
+        super().__init__(name, i_start=i_start)
+        self.R = self.parameter("R", R, unit="Ohm", min=0.0, description="resistance at T_ref")
+        self.T_ref = self.parameter("T_ref", T_ref, unit="K", min=1e-6,
+                                    description="reference temperature of R")
+        self.alpha = self.parameter("alpha", alpha, unit="1/K", min=-0.1, max=0.1,
+                                    description="temperature coefficient of R")
+        self.R_actual = self.variable("R_actual", start=R, unit="Ohm", nominal=max(R, 1e-3),
+                                      description="resistance at the resistor's temperature")
+        self.LossPower = self.variable("LossPower", unit="W", nominal=10.0,
+                                       description="Joule heat v i")
+        self.has_heat_port = bool(heat_port)
+        if heat_port:
+            self.heat_port = self.port("heat_port", THERMAL,
+                                       description="temperature in, Joule heat out")
+
+    def equations(self):
+        T = self.heat_port.T if self.has_heat_port else self.T_ref
+        eqs = OnePort.equations(self) + [
+            self.R_actual == self.R * (1 + self.alpha * (T - self.T_ref)),
+            self.v == self.R_actual * self.i,
+            self.LossPower == self.v * self.i,
+        ]
+        if self.has_heat_port:
+            # the heat leaves the resistor into the thermal network
+            eqs.append(self.heat_port.Q_flow == -self.LossPower)
+        return eqs
+
+
+class Capacitor(OnePort):
+    """Ideal capacitor ``C der(v) = i``; ``C`` in F (> 0), ``v_start`` in V."""
+
+    def __init__(self, name, *, C, v_start=0.0):
+        super().__init__(name, v_start=v_start)
+        self.C = self.parameter("C", C, unit="F", min=1e-15, description="capacitance")
+
+    def equations(self):
+        return OnePort.equations(self) + [self.C * der(self.v) == self.i]
+
+
+class Inductor(OnePort):
+    """Ideal inductor ``L der(i) = v``; ``L`` in H (> 0), ``i_start`` in A."""
+
+    def __init__(self, name, *, L, i_start=0.0):
+        super().__init__(name, i_start=i_start)
+        self.L = self.parameter("L", L, unit="H", min=1e-15, description="inductance")
+
+    def equations(self):
+        return OnePort.equations(self) + [self.L * der(self.i) == self.v]
+
+
+class EMF(TwoPin):
+    """Lossless electromotive force between the pins and a shaft ``flange``.
+
+    ``v = k w`` and the torque ``k i`` drives the shaft (``flange.tau = -k i``,
+    torque into the part being positive): electrical power in, ``v i``,
+    equals mechanical power out, ``-flange.tau w``. A current from p to n
+    motors the shaft; a shaft driven the other way generates.
+
+    Parameters: ``k`` transformation coefficient (N.m/A = V.s/rad, > 0).
+    Variables: ``v`` (V), ``i`` (A), ``w`` (rad/s), ``tau`` (N.m, torque on the shaft).
+    """
+
+    def __init__(self, name, *, k):
+        super().__init__(name)
+        self.flange = self.port("flange", ROTATIONAL, description="shaft")
+        self.k = self.parameter("k", k, unit="N.m/A", min=1e-12,
+                                description="torque per current = voltage per speed")
+        self.v = self.variable("v", unit="V", nominal=10.0, description="voltage p.v - n.v")
+        self.i = self.variable("i", unit="A", description="current from p to n")
+        self.w = self.variable("w", unit="rad/s", nominal=100.0, description="shaft speed")
+        self.tau = self.variable("tau", unit="N.m", description="torque driving the shaft")
+
+    def equations(self):
+        return [
+            self.v == self.voltage(),
+            self.p.i == self.i,
+            self.p.i + self.n.i == 0,
+            self.w == self.flange.w,
+            self.v == self.k * self.w,
+            self.tau == self.k * self.i,
+            self.flange.tau == -self.tau,
+        ]

@@ -1,0 +1,283 @@
+"""The electrical library against circuit theory: RC, RL and LC solutions, Kirchhoff's
+laws, the DC motor's torque-speed line and energy balance, a battery's charge count,
+Joule heating through a heat port, and the errors a circuit without ground or with a
+wrong value gets."""
+
+import math
+
+import numpy as np
+import pytest
+
+import benchtwin as bt
+from benchtwin.errors import NetworkReferenceError, ParameterRangeError
+from benchtwin.library.electrical import (Battery, Capacitor, ConstantCurrent, ConstantVoltage,
+                                          CurrentSensor, DCMotor, Ground, Inductor, Resistor,
+                                          VoltageSensor)
+from benchtwin.library.mechanical import ConstantSpeed, Torque
+from benchtwin.library.thermal import HeatCapacitor
+
+TIGHT = dict(rtol=1e-10, atol=1e-10)
+
+
+def series(name, source, *parts):
+    """source.p -> parts in series -> source.n, grounded at source.n."""
+    s = bt.Component(name)
+    s.src = source
+    s.gnd = Ground("gnd")
+    chain = [source.p]
+    for part in parts:
+        setattr(s, part.name, part)
+        bt.connect(chain[-1], part.p)
+        chain.append(part.n)
+    bt.connect(chain[-1], source.n, s.gnd.p)
+    return s
+
+
+def test_rc_charges_as_one_minus_exp():
+    V, R, C = 10.0, 100.0, 1e-3  # V, Ohm, F: tau = 0.1 s
+    s = series("rc", ConstantVoltage("src", V=V), Resistor("r", R=R), Capacitor("c", C=C))
+    res = bt.simulate(s, 0.5, dt=0.001, **TIGHT)
+    tau = R * C
+    np.testing.assert_allclose(res["c.v"], V * (1 - np.exp(-res.t / tau)), atol=1e-7)
+    # the source delivers the charging current: i < 0 through it, -C dv/dt
+    np.testing.assert_allclose(res["src.i"], -V / R * np.exp(-res.t / tau), atol=1e-8)
+    # energy: the source's work = heat in R + energy in C (half each, for a full charge)
+    drawn = np.trapezoid(-V * res["src.i"], res.t)
+    heat = np.trapezoid(res["r.LossPower"], res.t)
+    stored = 0.5 * C * res.final("c.v") ** 2
+    assert drawn == pytest.approx(heat + stored, rel=1e-4)
+
+
+def test_rl_current_rises_to_v_over_r():
+    V, R, L = 12.0, 4.0, 0.2  # tau = L / R = 0.05 s
+    s = series("rl", ConstantVoltage("src", V=V), Resistor("r", R=R), Inductor("l", L=L))
+    res = bt.simulate(s, 0.3, dt=0.002, **TIGHT)
+    np.testing.assert_allclose(res["l.i"], V / R * (1 - np.exp(-res.t * R / L)), atol=1e-7)
+    assert res.final("l.v") == pytest.approx(V * math.exp(-0.3 * R / L), abs=1e-6)
+
+
+def test_lc_oscillates_at_one_over_sqrt_lc_and_keeps_its_energy():
+    L, C, v0 = 1e-3, 1e-6, 5.0  # omega = 31,623 rad/s
+    s = bt.Component("lc")
+    s.c = Capacitor("c", C=C, v_start=v0)
+    s.l = Inductor("l", L=L)
+    s.gnd = Ground("gnd")
+    bt.connect(s.c.p, s.l.p)
+    bt.connect(s.c.n, s.l.n, s.gnd.p)
+    omega = 1 / math.sqrt(L * C)
+    period = 2 * math.pi / omega
+    res = bt.simulate(s, 3 * period, dt=period / 200, **TIGHT)
+    np.testing.assert_allclose(res["c.v"], v0 * np.cos(omega * res.t), atol=1e-5 * v0)
+    energy = 0.5 * C * res["c.v"] ** 2 + 0.5 * L * res["l.i"] ** 2
+    np.testing.assert_allclose(energy, 0.5 * C * v0 ** 2, rtol=1e-5)
+
+
+def test_parallel_resistors_divide_the_current_and_meters_read_it():
+    I, R1, R2 = 2.0, 30.0, 60.0
+    s = bt.Component("divider")
+    s.src = ConstantCurrent("src", I=-I)  # 2 A out of p into the network
+    s.r1 = Resistor("r1", R=R1)
+    s.r2 = Resistor("r2", R=R2)
+    s.amp = CurrentSensor("amp")
+    s.volt = VoltageSensor("volt")
+    s.gnd = Ground("gnd")
+    bt.connect(s.src.p, s.r1.p, s.amp.p, s.volt.p)
+    bt.connect(s.amp.n, s.r2.p)
+    bt.connect(s.src.n, s.r1.n, s.r2.n, s.volt.n, s.gnd.p)
+    res = bt.simulate(s, 1.0, dt=0.5)
+    v = I * R1 * R2 / (R1 + R2)
+    assert res.final("volt.v") == pytest.approx(v, rel=1e-9)
+    assert res.final("amp.i") == pytest.approx(I * R1 / (R1 + R2), rel=1e-9)
+    # Kirchhoff's current law at the top node
+    assert res.final("r1.i") + res.final("r2.i") == pytest.approx(I, rel=1e-9)
+
+
+def motor_rig(load_torque=0.5, V=24.0, **motor):
+    """Motor on a fixed supply against a constant braking torque (N.m)."""
+    params = dict(Ra=0.1, La=1e-3, k=0.06, J=1e-3, d=1e-4)
+    params.update(motor)
+    s = bt.Component("rig")
+    s.src = ConstantVoltage("src", V=V)
+    s.gnd = Ground("gnd")
+    s.motor = DCMotor("motor", **params)
+    s.load = Torque("load")
+    bt.connect(s.src.p, s.motor.p)
+    bt.connect(s.motor.n, s.src.n, s.gnd.p)
+    bt.connect(s.motor.flange, s.load.flange)
+    bt.connect(s.input("tau_load", unit="N.m"), s.load.tau)
+    return s, params, {"tau_load": -load_torque}
+
+
+def test_dc_motor_settles_on_its_torque_speed_line():
+    s, p, inputs = motor_rig(load_torque=0.5)
+    res = bt.simulate(s, 2.0, dt=0.01, inputs=inputs, **TIGHT)
+    # V = Ra i + k w and k i = d w + tau_load at steady state
+    V, tau = 24.0, 0.5
+    w = (V - p["Ra"] * tau / p["k"]) / (p["k"] + p["Ra"] * p["d"] / p["k"])
+    assert res.final("motor.rotor.w") == pytest.approx(w, rel=1e-8)
+    assert res.final("motor.emf.i") == pytest.approx((p["d"] * w + tau) / p["k"], rel=1e-8)
+    # no-load speed V / k, to within the bearing's share
+    s0, p0, in0 = motor_rig(load_torque=0.0, d=0.0)
+    assert bt.simulate(s0, 2.0, dt=0.01, inputs=in0, **TIGHT).final("motor.rotor.w") == \
+        pytest.approx(24.0 / 0.06, rel=1e-8)
+
+
+def test_dc_motor_start_closes_its_energy_balance():
+    s, p, inputs = motor_rig(load_torque=0.3)
+    res = bt.simulate(s, 0.5, dt=1e-4, inputs=inputs, **TIGHT)
+    t, w, i = res.t, res["motor.rotor.w"], res["motor.emf.i"]
+    drawn = np.trapezoid(-24.0 * res["src.i"], t)
+    joule = np.trapezoid(res["motor.armature.LossPower"], t)
+    bearing = np.trapezoid(p["d"] * w * w, t)
+    load = np.trapezoid(0.3 * w, t)
+    kinetic = 0.5 * p["J"] * w[-1] ** 2
+    magnetic = 0.5 * p["La"] * i[-1] ** 2
+    assert drawn == pytest.approx(joule + bearing + load + kinetic + magnetic, rel=1e-5)
+    # the start draws far more than the running current (back EMF is zero at rest)
+    assert i.max() > 5 * i[-1]
+
+
+def test_a_driven_motor_generates_into_a_resistor():
+    k, Ra, R_load, w = 0.06, 0.1, 1.9, 300.0
+    s = bt.Component("generator")
+    s.shaft = ConstantSpeed("shaft", w_fixed=w)
+    s.machine = DCMotor("machine", Ra=Ra, La=1e-3, k=k, J=1e-3)
+    s.load = Resistor("load", R=R_load)
+    s.gnd = Ground("gnd")
+    bt.connect(s.shaft.flange, s.machine.flange)
+    bt.connect(s.machine.p, s.load.p)
+    bt.connect(s.machine.n, s.load.n, s.gnd.p)
+    res = bt.simulate(s, 0.2, dt=0.01, **TIGHT)
+    i = k * w / (Ra + R_load)
+    # the current flows out of the machine's p into the load: negative through the machine
+    assert res.final("machine.emf.i") == pytest.approx(-i, rel=1e-8)
+    assert res.final("load.LossPower") == pytest.approx(R_load * i * i, rel=1e-8)
+    # the shaft is braked by k i (torque into the machine is positive: it absorbs power)
+    assert res.final("machine.rotor.flange_b.tau") == pytest.approx(k * i, rel=1e-8)
+
+
+def test_battery_counts_its_charge_and_drops_over_its_resistance():
+    I, capacity, R_i = 10.0, 2.0, 0.05  # A, A.h, Ohm
+    s = bt.Component("discharge")
+    s.bat = Battery("bat", V_full=12.6, V_empty=11.0, R_i=R_i, capacity=capacity,
+                    SOC_start=0.9)
+    s.load = ConstantCurrent("load", I=I)  # 10 A from p through the load to n
+    s.gnd = Ground("gnd")
+    bt.connect(s.bat.p, s.load.p)
+    bt.connect(s.bat.n, s.load.n, s.gnd.p)
+    t_end = 360.0  # s: 1 A.h drawn, half the capacity
+    res = bt.simulate(s, t_end, dt=10.0, **TIGHT)
+    soc = 0.9 - I * res.t / (3600.0 * capacity)
+    np.testing.assert_allclose(res["bat.SOC"], soc, atol=1e-9)
+    v_oc = 11.0 + 1.6 * soc
+    np.testing.assert_allclose(res["bat.v"], v_oc - R_i * I, atol=1e-8)
+    assert res.final("bat.LossPower") == pytest.approx(R_i * I * I, rel=1e-9)
+
+
+def test_battery_refuses_a_state_of_charge_outside_zero_to_one():
+    with pytest.raises(bt.errors.ModelDefinitionError, match="bat: SOC_start"):
+        Battery("bat", V_full=12.6, V_empty=11.0, R_i=0.05, capacity=2.0, SOC_start=1.2)
+
+
+def test_resistor_heat_port_warms_its_mass_with_copper_coefficient():
+    I, R, alpha, C, T0 = 5.0, 2.0, 3.9e-3, 500.0, 300.15
+    s = bt.Component("winding")
+    s.src = ConstantCurrent("src", I=-I)
+    s.r = Resistor("r", R=R, alpha=alpha, T_ref=T0, heat_port=True)
+    s.mass = HeatCapacitor("mass", C=C, T_start=T0)
+    s.gnd = Ground("gnd")
+    bt.connect(s.src.p, s.r.p)
+    bt.connect(s.src.n, s.r.n, s.gnd.p)
+    bt.connect(s.r.heat_port, s.mass.port)
+    res = bt.simulate(s, 200.0, dt=5.0, **TIGHT)
+    # C dT/dt = I^2 R (1 + alpha (T - T0)): exponential growth of T - T0 + 1/alpha
+    rate = alpha * I * I * R / C
+    T = T0 + (np.exp(rate * res.t) - 1) / alpha
+    np.testing.assert_allclose(res["mass.T"], T, rtol=1e-9)
+    assert res.final("r.R_actual") == pytest.approx(R * (1 + alpha * (T[-1] - T0)), rel=1e-9)
+
+
+def test_a_circuit_without_ground_names_its_parts_and_the_fix():
+    s = bt.Component("floating")
+    s.src = ConstantVoltage("src", V=10.0)
+    s.r = Resistor("r", R=100.0)
+    bt.connect(s.src.p, s.r.p)
+    bt.connect(s.src.n, s.r.n)
+    with pytest.raises(NetworkReferenceError) as err:
+        bt.build(s)
+    msg = str(err.value)
+    assert "has no ground" in msg and "{r, src}" in msg and "Ground" in msg
+
+
+def test_a_second_circuit_without_its_own_ground_is_named():
+    s = series("two", ConstantVoltage("src", V=10.0), Resistor("r", R=100.0))
+    s.src2 = ConstantVoltage("src2", V=5.0)
+    s.r2 = Resistor("r2", R=50.0)
+    bt.connect(s.src2.p, s.r2.p)
+    bt.connect(s.src2.n, s.r2.n)
+    with pytest.raises(NetworkReferenceError, match=r"floating electrical.*r2, src2.*gnd\.p"):
+        bt.build(s)
+
+
+def pumped_loop(tank, ground):
+    """A DC motor driving a pump round a pipe loop; with or without tank and ground."""
+    from benchtwin.library.thermofluid import ExpansionTank, Pipe, ShaftPump
+    s = bt.Component("pumped")
+    s.pump = ShaftPump("pump", H0=10.0, n0=3000.0, kH=1e6)
+    s.pipe = Pipe("pipe", V=1e-3, K=1e10)
+    s.motor = DCMotor("motor", Ra=0.1, La=1e-3, k=0.05, J=1e-3)
+    s.src = ConstantVoltage("src", V=12.0)
+    bt.connect(s.pump.port_b, s.pipe.port_a)
+    bt.connect(s.motor.flange, s.pump.flange)
+    bt.connect(s.src.p, s.motor.p)
+    if tank:
+        s.tank = ExpansionTank("tank", p=1.5e5)
+        bt.connect(s.pipe.port_b, s.pump.port_a, s.tank.port)
+    else:
+        bt.connect(s.pipe.port_b, s.pump.port_a)
+    if ground:
+        s.gnd = Ground("gnd")
+        bt.connect(s.src.n, s.motor.n, s.gnd.p)
+    else:
+        bt.connect(s.src.n, s.motor.n)
+    return s
+
+
+def test_a_ground_does_not_stand_in_for_a_tank_nor_a_tank_for_a_ground():
+    assert bt.build(pumped_loop(tank=True, ground=True)).nx > 0
+    with pytest.raises(NetworkReferenceError, match=r"thermofluid network .* has no pressure "
+                                                    r"reference"):
+        bt.build(pumped_loop(tank=False, ground=True))
+    with pytest.raises(NetworkReferenceError, match=r"electrical network .*motor.*src.* has "
+                                                    r"no ground"):
+        bt.build(pumped_loop(tank=True, ground=False))
+
+
+def test_a_negative_resistance_is_refused_by_name():
+    with pytest.raises(ParameterRangeError, match=r"r: R must be in \[0.0, inf\] Ohm"):
+        Resistor("r", R=-1.0)
+
+
+def test_electric_pump_example_holds_its_setpoint_on_demand():
+    from benchtwin.examples import cooling_loop, electric_pump
+    res = electric_pump.run()
+    T_set = electric_pump.T_SET
+    rpm = res["motor.rotor.w"] * 60 / (2 * math.pi)
+    speeds = []
+    for t1 in (600.0, 1200.0, 1800.0):  # the end of each load step: 20, 40, 60 kW
+        assert electric_pump.window_mean(res, "engine_out.T", t1 - 100, t1) == \
+            pytest.approx(T_set, abs=0.1)
+        speeds.append(electric_pump.window_mean(res, rpm, t1 - 100, t1))
+    # more heat needs more flow: the regulator speeds the pump up with the load
+    assert speeds[0] < speeds[1] < speeds[2] < 4580  # below the no-load speed at 24 V
+    # the drive's energy balance closes: driver = armature + bearing + pump + rotor + coil
+    balance = electric_pump.energy_balance(res)
+    assert abs(balance["imbalance"]) < 1e-4, balance
+    assert balance["shaft"] > 0.9 * balance["electric"]
+    # the table the CLI writes carries the same electrical power
+    table = electric_pump.table(res)
+    np.testing.assert_allclose(table["electric_power_W"],
+                               table["voltage_V"] * table["current_A"], rtol=1e-6, atol=1e-9)
+    # on demand the pump needs less than the benchmark's belt pump's fixed schedule
+    belt = cooling_loop.run()
+    assert balance["electric"] < 0.5 * np.trapezoid(belt["pump.P_shaft"], belt.t)
