@@ -50,9 +50,25 @@ def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
     **overrides : parameter values by path, ``"radiator.UA"`` or ``radiator__UA``.
     """
     s = Component("cooling_loop")
+    add_circuit(s, Pump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6, medium=COOLANT),
+                thermostat=thermostat, hose_heat_loss=hose_heat_loss, UA_hose=UA_hose)
+    # top-level input signals
+    connect(s.input("heat", unit="W", start=0.0, nominal=1e4), s.heat_source.Q_flow)
+    connect(s.input("pump_speed", unit="rpm", start=0.0, nominal=1e3), s.pump.n)
+    connect(s.input("air_mass_flow", unit="kg/s", start=1.0), s.radiator.m_flow_air)
+    apply_overrides(s, overrides)
+    return s
+
+
+def add_circuit(s, pump, thermostat=False, hose_heat_loss=False, UA_hose=5.0):
+    """Put the benchmark's circuit around ``pump`` into ``s`` (a Component): tank,
+    jacket, hoses, radiator, bypass, the jacket's heat source (input ``Q_flow``)
+    and the ambient (air at T0). Left to the caller: what drives the pump and
+    ``radiator.m_flow_air``. Options as :func:`build`.
+    """
     md = COOLANT
     s.tank = ExpansionTank("tank", p=1.5e5)
-    s.pump = Pump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6, medium=md)
+    s.pump = pump
     s.jacket = EngineJacket("jacket", V=3e-3, K=1e10, UA=1500.0, C_block=18400.0,
                             medium=md, T_start=T0, T_block_start=T0)
     heat_loss = dict(heat_port=True, UA=UA_hose) if hose_heat_loss else {}
@@ -83,11 +99,6 @@ def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
     connect(s.ambient.T_air, s.radiator.T_air)
     if hose_heat_loss:
         connect(s.ambient.port, s.hot_hose.heat_port, s.return_hose.heat_port)
-    # top-level input signals
-    connect(s.input("heat", unit="W", start=0.0, nominal=1e4), s.heat_source.Q_flow)
-    connect(s.input("pump_speed", unit="rpm", start=0.0, nominal=1e3), s.pump.n)
-    connect(s.input("air_mass_flow", unit="kg/s", start=1.0), s.radiator.m_flow_air)
-    apply_overrides(s, overrides)
     return s
 
 

@@ -26,9 +26,7 @@ import numpy as np
 from benchtwin import Component, Table, connect, simulate
 from benchtwin.library.control import PI
 from benchtwin.library.electrical import DCMotor, Ground, SignalVoltage
-from benchtwin.library.thermal import PrescribedHeatFlow
-from benchtwin.library.thermofluid import (Ambient, EngineJacket, ExpansionTank, Pipe, Radiator,
-                                           ShaftPump, TemperatureSensor)
+from benchtwin.library.thermofluid import ShaftPump, TemperatureSensor
 
 try:  # run as benchtwin.examples.electric_pump or as a script beside cooling_loop.py
     from . import cooling_loop
@@ -51,27 +49,11 @@ def build(T_set=T_SET, **overrides):
     ``motor__armature__R``), as in :func:`cooling_loop.build`.
     """
     s = Component("electric_pump")
-    md = COOLANT
-    # coolant circuit: the benchmark's parts, the pump on a shaft
-    s.tank = ExpansionTank("tank", p=1.5e5)
-    s.pump = ShaftPump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6, medium=md)
-    s.jacket = EngineJacket("jacket", V=3e-3, K=1e10, UA=1500.0, C_block=18400.0,
-                            medium=md, T_start=T0, T_block_start=T0)
-    s.hot_hose = Pipe("hot_hose", V=1e-3, K=0.0, medium=md, T_start=T0)
-    s.radiator = Radiator("radiator", UA=1800.0, V=2e-3, K=1.5e10, cp_air=1007.0,
-                          medium=md, T_start=T0)
-    s.bypass = Pipe("bypass", V=0.5e-3, K=6e10, medium=md, T_start=T0)
-    s.return_hose = Pipe("return_hose", V=1.5e-3, K=0.5e10, medium=md, T_start=T0)
-    s.heat_source = PrescribedHeatFlow("heat_source")
-    s.ambient = Ambient("ambient", T=T0)
-    s.engine_out = TemperatureSensor("engine_out", medium=md)
-    connect(s.tank.port, s.return_hose.port_b, s.pump.port_a)
-    connect(s.pump.port_b, s.jacket.port_a)
-    connect(s.jacket.port_b, s.hot_hose.port_a, s.bypass.port_a, s.engine_out.port)
-    connect(s.hot_hose.port_b, s.radiator.port_a)
-    connect(s.radiator.port_b, s.bypass.port_b, s.return_hose.port_a)
-    connect(s.heat_source.port, s.jacket.heat_port)
-    connect(s.ambient.T_air, s.radiator.T_air)
+    # the benchmark's circuit around a pump on a shaft
+    cooling_loop.add_circuit(s, ShaftPump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6,
+                                          medium=COOLANT))
+    s.engine_out = TemperatureSensor("engine_out", medium=COOLANT)
+    connect(s.jacket.port_b, s.engine_out.port)
     # the drive: driver -> motor -> pump shaft
     s.driver = SignalVoltage("driver")
     s.ground = Ground("ground")

@@ -15,5 +15,6 @@ from .media import UNIT_MEDIUM, WATER_GLYCOL, WATER_GLYCOL_VARIABLE, Medium  # n
 from .pipes import Hose, Pipe  # noqa: F401
 from .pumps import Pump, ShaftPump  # noqa: F401
 from .sensors import TemperatureSensor, VolumeFlowSensor  # noqa: F401
-from .sources import Ambient, ExpansionTank, Fan, MassFlowSource, Reservoir  # noqa: F401
+from .sources import (Ambient, ExpansionTank, Fan, MassFlowSource, Reservoir,  # noqa: F401
+                      ShaftFan)
 from .valves import CheckValve, Thermostat, Valve  # noqa: F401

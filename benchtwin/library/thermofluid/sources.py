@@ -1,8 +1,11 @@
-"""Boundaries and sources: expansion tank, reservoir, mass-flow source, ambient, fan."""
+"""Boundaries and sources: expansion tank, reservoir, mass-flow source, ambient, fans."""
 
-from ...components import THERMAL, THERMOFLUID, Component
+import casadi as ca
+
+from ...components import ROTATIONAL, THERMAL, THERMOFLUID, Component
 from .interfaces import PartialTwoPort
 from .media import WATER_GLYCOL
+from .pumps import RPM
 
 
 class ExpansionTank(Component):
@@ -99,11 +102,31 @@ class Ambient(Component):
         return [self.port.T == self.T, self.T_air == self.T]
 
 
-class Fan(Component):
+class _FanLaw(Component):
+    """Fan affinity laws; the leaf says where the speed comes from."""
+
+    partial = True
+
+    def __init__(self, name, *, m_flow_nominal, n_nominal, m_flow_ram=0.0, P_nominal=0.0):
+        super().__init__(name)
+        self.m_flow_nominal = self.parameter("m_flow_nominal", m_flow_nominal, unit="kg/s",
+                                             min=1e-12, max=1e3)
+        self.n_nominal = self.parameter("n_nominal", n_nominal, unit="rpm", min=1e-6, max=1e6)
+        self.m_flow_ram = self.parameter("m_flow_ram", m_flow_ram, unit="kg/s", min=0.0, max=1e3)
+        self.P_nominal = self.parameter("P_nominal", P_nominal, unit="W", min=0.0, max=1e6)
+        self.m_flow = self.output("m_flow", unit="kg/s", description="air mass flow")
+        self.P = self.output("P", unit="W", nominal=100.0, description="fan power")
+
+    def speed_ratio(self):
+        """``n / n_nominal`` (an expression)."""
+        raise NotImplementedError
+
+
+class Fan(_FanLaw):
     """Radiator fan: air flow proportional to speed (fan affinity law), power to its cube.
 
     ``m_flow = m_flow_ram + m_flow_nominal n / n_nominal``,
-    ``P = P_nominal (n / n_nominal)^3``.
+    ``P = P_nominal (n / n_nominal)^3``, the speed ``n`` (rpm) an input signal.
 
     Parameters
     ----------
@@ -114,18 +137,40 @@ class Fan(Component):
     P_nominal : float, W, [0, 1e6]
     """
 
-    def __init__(self, name, *, m_flow_nominal, n_nominal, m_flow_ram=0.0, P_nominal=0.0):
-        super().__init__(name)
-        self.m_flow_nominal = self.parameter("m_flow_nominal", m_flow_nominal, unit="kg/s",
-                                             min=1e-12, max=1e3)
-        self.n_nominal = self.parameter("n_nominal", n_nominal, unit="rpm", min=1e-6, max=1e6)
-        self.m_flow_ram = self.parameter("m_flow_ram", m_flow_ram, unit="kg/s", min=0.0, max=1e3)
-        self.P_nominal = self.parameter("P_nominal", P_nominal, unit="W", min=0.0, max=1e6)
+    def __init__(self, name, **kw):
+        super().__init__(name, **kw)
         self.n = self.input("n", unit="rpm", nominal=1000.0, description="fan speed")
-        self.m_flow = self.output("m_flow", unit="kg/s", description="air mass flow")
-        self.P = self.output("P", unit="W", nominal=100.0, description="fan power")
+
+    def speed_ratio(self):
+        return self.n / self.n_nominal
 
     def equations(self):
-        r = self.n / self.n_nominal
+        r = self.speed_ratio()
         return [self.m_flow == self.m_flow_ram + self.m_flow_nominal * r,
                 self.P == self.P_nominal * r * r * r]
+
+
+class ShaftFan(_FanLaw):
+    """Radiator fan on a shaft: the ROTATIONAL ``flange`` turns it (a motor, a belt).
+
+    As :class:`Fan`, with ``n = w`` converted to rpm; the fan loads the shaft
+    with ``flange.tau = (P_nominal / w_nominal) r |r|`` (``r = n / n_nominal``,
+    ``w_nominal`` the nominal speed in rad/s), so the power it absorbs,
+    ``P = tau w = P_nominal |r|^3``, is the affinity law's in either direction.
+    The air pushed through adds to ``m_flow_ram`` (a fan behind the radiator
+    of a moving vehicle; reverse rotation pulls air back).
+    """
+
+    def __init__(self, name, **kw):
+        super().__init__(name, **kw)
+        self.flange = self.port("flange", ROTATIONAL, description="fan shaft")
+
+    def speed_ratio(self):
+        return self.flange.w / (RPM * self.n_nominal)
+
+    def equations(self):
+        r = self.speed_ratio()
+        torque = self.P_nominal / (RPM * self.n_nominal) * r * ca.fabs(r)
+        return [self.m_flow == self.m_flow_ram + self.m_flow_nominal * r,
+                self.flange.tau == torque,
+                self.P == torque * self.flange.w]

@@ -1,0 +1,133 @@
+"""Thermo-switch and shaft-driven fan: the hysteresis switches exactly at its thresholds,
+the fan follows the affinity laws on its shaft, and the fan-cooling example cycles in
+traffic, rests on the highway and closes its drive's energy balance."""
+
+import math
+
+import numpy as np
+import pytest
+
+import benchtwin as bt
+from benchtwin.errors import ModelDefinitionError
+from benchtwin.examples import fan_cooling
+from benchtwin.library.control import Hysteresis
+from benchtwin.library.mechanical import ConstantSpeed
+from benchtwin.library.thermofluid import ShaftFan
+from benchtwin import time
+
+
+class Sine(bt.Component):
+    """Output ``y = a sin(omega t)``."""
+
+    def __init__(self, name, a, omega):
+        super().__init__(name)
+        self.a, self.omega = a, omega
+        self.y = self.output("y")
+
+    def equations(self):
+        import casadi as ca
+        return [self.y == self.a * ca.sin(self.omega * time)]
+
+
+def switched_sine(u_low, u_high, on_start=False):
+    s = bt.Component("relay")
+    s.src = Sine("src", 1.0, 2 * math.pi)  # period 1 s
+    s.switch = Hysteresis("switch", u_low=u_low, u_high=u_high, y_off=-2.0, y_on=3.0,
+                          on_start=on_start)
+    bt.connect(s.src.y, s.switch.u)
+    return s
+
+
+def test_hysteresis_switches_at_its_thresholds():
+    res = bt.simulate(switched_sine(-0.5, 0.5), 3.0, dt=0.01, rtol=1e-10, atol=1e-10)
+    t_on = [t for t, _, label in res.events if label == "switch on"]
+    t_off = [t for t, _, label in res.events if label == "switch off"]
+    # sin(2 pi t) rises through 0.5 at t = 1/12 + k, falls through -0.5 at t = 7/12 + k
+    np.testing.assert_allclose(t_on, [1 / 12 + k for k in range(3)], atol=1e-7)
+    np.testing.assert_allclose(t_off, [7 / 12 + k for k in range(3)], atol=1e-7)
+    y, t = res["switch.y"], res.t
+    phase = t % 1.0
+    on = (phase > 1 / 12 + 1e-6) & (phase < 7 / 12 - 1e-6)
+    off = (phase < 1 / 12 - 1e-6) | (phase > 7 / 12 + 1e-6)
+    assert np.all(y[on] == 3.0) and np.all(y[off] == -2.0)
+
+
+def test_hysteresis_started_on_keeps_its_state_until_the_low_threshold():
+    res = bt.simulate(switched_sine(-0.5, 0.5, on_start=True), 1.0, dt=0.01,
+                      rtol=1e-10, atol=1e-10)
+    labels = [label for _, _, label in res.events]
+    assert labels[0] == "switch off" and res["switch.y"][0] == 3.0
+    assert res.events[0][0] == pytest.approx(7 / 12, abs=1e-7)
+
+
+def test_hysteresis_refuses_crossed_thresholds():
+    with pytest.raises(ModelDefinitionError, match="switch: u_low .* must be below u_high"):
+        Hysteresis("switch", u_low=368.0, u_high=363.0)
+
+
+def driven_fan(w):
+    s = bt.Component("fan_rig")
+    s.shaft = ConstantSpeed("shaft", w_fixed=w)
+    s.fan = ShaftFan("fan", m_flow_nominal=1.0, n_nominal=2500.0, P_nominal=300.0,
+                     m_flow_ram=0.2)
+    bt.connect(s.shaft.flange, s.fan.flange)
+    return s
+
+
+@pytest.mark.parametrize("rpm", [1250.0, 2500.0, -1000.0])
+def test_shaft_fan_follows_the_affinity_laws(rpm):
+    w = rpm * 2 * math.pi / 60
+    res = bt.simulate(driven_fan(w), 1.0, dt=0.5)
+    r = rpm / 2500.0
+    assert res.final("fan.m_flow") == pytest.approx(0.2 + r, rel=1e-9)
+    # power ~ speed cubed, absorbed in either direction
+    assert res.final("fan.P") == pytest.approx(300.0 * abs(r) ** 3, rel=1e-9)
+    assert res.final("fan.flange.tau") * w == pytest.approx(res.final("fan.P"), rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def drive():
+    return fan_cooling.run()
+
+
+def test_fan_cycles_between_the_thresholds_in_traffic(drive):
+    res = drive
+    highway = fan_cooling.SCHEDULE[1][0]
+    on = [t for t, label in fan_cooling.switches(res) if label == "switch on"]
+    off = [t for t, label in fan_cooling.switches(res) if label == "switch off"]
+    assert len(on) >= 10 and len(off) >= len(on) - 1
+    # on and off alternate, starting on
+    assert all(a < b for a, b in zip(on, off)) and all(b < a for b, a in zip(off, on[1:]))
+    T = res["engine_out.T"]
+    cycling = (res.t > on[0]) & (res.t < highway)
+    # the coolant's lag carries the temperature a little past each threshold, not far
+    assert fan_cooling.T_OFF - 1.5 < T[cycling].min() < fan_cooling.T_OFF
+    assert fan_cooling.T_ON < T[cycling].max() < fan_cooling.T_ON + 1.5
+    # on the highway the ram air holds the engine below the switch-off level: no switching
+    assert all(t < highway + 60 for t in on + off)
+    assert res.final("engine_out.T") < fan_cooling.T_OFF and res.final("switch.on") == 0
+
+
+def test_a_running_fan_sits_on_the_motor_and_fan_torque_balance(drive):
+    res = drive
+    p = res.parameters
+    Ra, k, d = p["motor.armature.R"], p["motor.emf.k"], p["motor.bearing.d"]
+    w_nom = p["fan.n_nominal"] * 2 * math.pi / 60
+    c = p["fan.P_nominal"] / w_nom ** 3  # fan torque c w^2
+    # V = Ra i + k w and k i = d w + c w^2: (Ra c / k) w^2 + (k + Ra d / k) w - V = 0
+    a, b = Ra * c / k, k + Ra * d / k
+    w = (-b + math.sqrt(b * b + 4 * a * fan_cooling.V_FAN)) / (2 * a)
+    on = [t for t, label in fan_cooling.switches(res) if label == "switch on"]
+    off = [t for t, label in fan_cooling.switches(res) if label == "switch off"]
+    # sample each on phase 3 s in (ten mechanical time constants), when it lasts that long
+    samples = [np.interp(t0 + 3.0, res.t, res["motor.rotor.w"])
+               for t0, t1 in zip(on, off) if t1 - t0 > 3.5]
+    assert samples
+    np.testing.assert_allclose(samples, w, rtol=1e-4)
+
+
+def test_fan_drive_energy_balance_closes_on_a_dense_grid():
+    bal = fan_cooling.energy_balance(fan_cooling.run(t_end=300.0, dt=0.01))
+    assert abs(bal["imbalance"]) < 1e-4, bal
+    # starting a fan from a stiff supply costs about its kinetic energy in the armature
+    assert bal["joule"] > 0.2 * bal["electric"]
