@@ -1,4 +1,4 @@
-"""Rotational components: inertia, damper, spring, ideal gear, fixed."""
+"""Rotational components: inertia, damper, spring, spring-damper, ideal gear, fixed."""
 
 from ...components import Component, ROTATIONAL, der
 from .interfaces import PartialCompliant, PartialTwoFlange
@@ -35,6 +35,49 @@ class Damper(PartialCompliant):
 
     def equations(self):
         return super().equations() + [self.tau == self.d * self.w_rel]
+
+
+class Spring(PartialCompliant):
+    """Linear torsional spring: ``tau = c (phi_rel - phi_rel0)``, ``der(phi_rel) = w_rel``.
+
+    The twist ``phi_rel`` (rad, ``phi_b - phi_a``) is the spring's state: the
+    connector carries speeds, so the spring integrates their difference.
+
+    Parameters: ``c`` stiffness (N.m/rad, >= 0), ``phi_rel0`` unstretched
+    twist (rad, default 0), ``phi_rel_start`` (rad, default 0).
+    """
+
+    def __init__(self, name, *, c, phi_rel0=0.0, phi_rel_start=0.0):
+        super().__init__(name)
+        self.c = self.parameter("c", c, unit="N.m/rad", min=0.0, description="stiffness")
+        self.phi_rel0 = self.parameter("phi_rel0", phi_rel0, unit="rad",
+                                       description="unstretched twist")
+        self.phi_rel = self.variable("phi_rel", start=phi_rel_start, unit="rad",
+                                     description="twist phi_b - phi_a")
+
+    def spring_torque(self):
+        return self.c * (self.phi_rel - self.phi_rel0)
+
+    def equations(self):
+        return super().equations() + [
+            der(self.phi_rel) == self.w_rel,
+            self.tau == self.spring_torque(),
+        ]
+
+
+class SpringDamper(Spring):
+    """Spring and damper in parallel: ``tau = c (phi_rel - phi_rel0) + d w_rel``.
+
+    An elastic coupling (engine flywheel to dynamometer, a rubber damper):
+    parameters as :class:`Spring` plus ``d`` (N.m.s/rad, >= 0).
+    """
+
+    def __init__(self, name, *, c, d, phi_rel0=0.0, phi_rel_start=0.0):
+        super().__init__(name, c=c, phi_rel0=phi_rel0, phi_rel_start=phi_rel_start)
+        self.d = self.parameter("d", d, unit="N.m.s/rad", min=0.0, description="damping")
+
+    def spring_torque(self):
+        return super().spring_torque() + self.d * self.w_rel
 
 
 class IdealGear(PartialTwoFlange):
