@@ -1,5 +1,9 @@
 """Measured bench data: one CSV, a time column, input and measured columns.
 
+The separator is read from the header (comma, semicolon or tab), and with a
+semicolon or tab a decimal comma is accepted, as European bench software
+writes it (:func:`benchtwin.io.csvfiles.csv_dialect`).
+
 Every check names the file, the column and the line of the file (the header
 is line 1, so data row ``k`` counted from 0 is line ``k + 2``), and says how
 to fix it: a missing column, a value that is not a number, a missing value,
@@ -14,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DataFileError
+from ..io.csvfiles import csv_dialect
 
 #: plausible range per column-name suffix, with what a value outside usually means
 PLAUSIBLE = {
@@ -27,6 +32,10 @@ PLAUSIBLE = {
     "_kg_s": (-1000.0, 1000.0, "mass flows stay below 1000 kg/s; g/s? divide by 1000"),
     "_W": (-1e8, 1e8, "heat flows stay below 100 MW; kW given? check the unit"),
     "_Pa": (0.0, 1e8, "absolute pressures lie between 0 and 1e8 Pa; bar? multiply by 1e5"),
+    "_V": (-1e5, 1e5, "voltages of a vehicle or bench drive stay below 100 kV; mV? divide "
+                      "by 1000"),
+    "_A": (-1e5, 1e5, "currents of a vehicle or bench drive stay below 100 kA; mA? divide "
+                      "by 1000"),
 }
 
 
@@ -151,10 +160,16 @@ def header(path):
 def _read(path, nrows=None):
     import pandas as pd
     try:
-        frame = pd.read_csv(path, dtype=str, skipinitialspace=True, nrows=nrows)
+        sep, decimal = csv_dialect(path) if isinstance(path, (str, os.PathLike)) \
+            else (",", ".")
+        # decimal commas are turned into points here: the values are read as text first
+        frame = pd.read_csv(path, dtype=str, skipinitialspace=True, nrows=nrows, sep=sep)
+        if decimal == ",":
+            frame = frame.apply(lambda col: col.str.replace(",", ".", regex=False))
         if isinstance(path, (str, os.PathLike)):
             # the header as written: pandas renames a repeated name 'x' to 'x.1'
-            raw = pd.read_csv(path, dtype=str, skipinitialspace=True, header=None, nrows=1)
+            raw = pd.read_csv(path, dtype=str, skipinitialspace=True, header=None, nrows=1,
+                              sep=sep)
             _check_unique(["" if pd.isna(c) else str(c).strip() for c in raw.iloc[0]],
                           str(path))
         return frame

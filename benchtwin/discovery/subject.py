@@ -30,7 +30,8 @@ import numpy as np
 from ..errors import DataFileError, InputError
 from .model import Channel
 
-UNIT_SUFFIXES = ("_K", "_W", "_rpm", "_kg_s", "_m3_s", "_rad_s", "_Pa", "_s", "_m", "_N_m")
+UNIT_SUFFIXES = ("_K", "_W", "_rpm", "_kg_s", "_m3_s", "_rad_s", "_Pa", "_s", "_m", "_N_m", "_V",
+                 "_A")
 
 
 class _Columns:

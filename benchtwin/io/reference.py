@@ -4,6 +4,7 @@ import os
 from pathlib import Path
 
 from ..errors import DataFileError
+from .csvfiles import csv_dialect
 
 
 def shared_dir():
@@ -18,13 +19,15 @@ def shared_dir():
 
 def read_reference(path, required):
     """A reference or measured run as a DataFrame; names the file when it is missing
-    or lacks any of the ``required`` columns."""
+    or lacks any of the ``required`` columns. Comma, semicolon or tab separated, with
+    a decimal comma after a semicolon or tab (:func:`.csvfiles.csv_dialect`)."""
     import pandas as pd
     path = Path(path)
     if not path.is_file():
         raise DataFileError("reference CSV not found", path=str(path),
                             hint="set BENCHTWIN_SHARED to the folder holding benchmarks/")
-    df = pd.read_csv(path)
+    sep, decimal = csv_dialect(path)
+    df = pd.read_csv(path, sep=sep, decimal=decimal)
     missing = [c for c in required if c not in df.columns]
     if missing:
         raise DataFileError(f"missing columns {missing}", path=str(path), line=1,
