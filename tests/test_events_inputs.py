@@ -177,6 +177,22 @@ def heated_mass():
     return s
 
 
+def test_an_event_at_the_last_output_point_leaves_it_right_continuous():
+    # a table switching exactly at t_end: the last row once held zeros
+    from benchtwin.library.control import TimeTable
+    s = heated_mass()
+    s.table = TimeTable("table", times=[0.0, 20.0], values=[1000.0, 3000.0], unit="W")
+    bt.connect(s.table.y, s.heat.Q_flow)
+    short = bt.simulate(s, 20.0, dt=5.0, rtol=1e-10, atol=1e-10)
+    longer = bt.simulate(s, 30.0, dt=5.0, rtol=1e-10, atol=1e-10)
+    assert [label for _, _, label in short.events] == ["table switch"]
+    # the state is continuous; the heat flow is the one after the switch, as inside a run
+    assert short.final("mass.T") == pytest.approx(300 + 100 * (1 - np.exp(-2.0)), rel=1e-9)
+    assert short.final("mass.T") == pytest.approx(longer["mass.T"][4], rel=1e-12)
+    assert short.final("heat.port.Q_flow") == pytest.approx(-3000.0)
+    assert short.final("loss.Q_flow") == pytest.approx(longer["loss.Q_flow"][4], rel=1e-9)
+
+
 def test_table_breakpoint_off_the_output_grid_is_honoured():
     s = heated_mass()
     t_step = 1.2345

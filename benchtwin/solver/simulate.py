@@ -257,6 +257,15 @@ class Simulator:
                 if not truncated and pts[-1] < tb:
                     pts = np.append(pts, tb)
                 if len(pts) < 2 or pts[-1] - pts[0] <= 0:
+                    # an event right at the last output point: nothing is left to integrate,
+                    # and that point holds the state after the event (right-continuous, as
+                    # at an event inside the run)
+                    while k + 1 < len(grid) and grid[k + 1] <= ta + 1e-12 * max(1.0, abs(ta)):
+                        if not z_solved and self.c.nz:
+                            z, _ = consistent_initial(self.c, x, z, p, u_at(ta), ta)
+                            z_solved = True
+                        k += 1
+                        X[:, k], Z[:, k], P[:, k] = x, z, p
                     break
                 ua = np.array([sg.at(ta) for sg in signals])
                 ub = np.array([sg.before(tb) if not sg.linear else sg.at(t_piece)
