@@ -12,7 +12,7 @@ import benchtwin as bt
 from benchtwin.errors import NetworkReferenceError, ParameterRangeError
 from benchtwin.library.electrical import (Battery, Capacitor, ConstantCurrent, ConstantVoltage,
                                           CurrentSensor, DCMotor, Ground, Inductor, Resistor,
-                                          VoltageSensor)
+                                          VariableConductor, VoltageSensor)
 from benchtwin.library.mechanical import ConstantSpeed, Torque
 from benchtwin.library.thermal import HeatCapacitor
 
@@ -281,3 +281,38 @@ def test_electric_pump_example_holds_its_setpoint_on_demand():
     # on demand the pump needs less than the benchmark's belt pump's fixed schedule
     belt = cooling_loop.run()
     assert balance["electric"] < 0.5 * np.trapezoid(belt["pump.P_shaft"], belt.t)
+
+
+def test_a_variable_conductor_follows_its_input_down_to_an_open_circuit():
+    s = bt.Component("bank")
+    s.src = ConstantVoltage("src", V=400.0)
+    s.load = VariableConductor("load")
+    s.gnd = Ground("gnd")
+    bt.connect(s.src.p, s.load.p)
+    bt.connect(s.src.n, s.load.n, s.gnd.p)
+    bt.connect(s.input("G", unit="S"), s.load.G)
+    for G in (0.0, 0.0625):
+        res = bt.simulate(s, 1.0, dt=0.5, inputs={"G": G})
+        assert res.final("load.i") == pytest.approx(G * 400.0, abs=1e-12)
+        assert res.final("load.LossPower") == pytest.approx(G * 400.0 ** 2, abs=1e-9)
+
+
+def test_genset_holds_speed_and_voltage_follows_the_armature_drop():
+    from benchtwin.examples import engine_genset as genset
+    res = genset.run()
+    rows = genset.check(res)  # speed, k w - Ra i, coupling torque and twist, power balance
+    delivered = [P for _, _, _, P in rows]
+    volts = [v for _, _, v, _ in rows]
+    # more load: more power, lower terminal voltage at the same speed (the armature drop)
+    # the auxiliaries' conductance takes 1 kW at the EMF k W0, so G v^2 at the terminals
+    emf = genset.GENERATOR["k"] * genset.W0
+    assert delivered[0] == pytest.approx(1e3 * (volts[0] / emf) ** 2, rel=1e-9)
+    # started in its steady state: nothing moves before the first step
+    before = res.t < genset.STEP_TIMES[1]
+    assert np.ptp(res["crankshaft.w"][before]) < 1e-9 and np.ptp(res["load.v"][before]) < 1e-9
+    assert all(a < b for a, b in zip(delivered, delivered[1:]))
+    assert all(a > b for a, b in zip(volts, volts[1:]))
+    # the coupling rings at the two-inertia torsional mode after a load step
+    dense = genset.run(dt=1e-4, t_end=genset.STEP_TIMES[1] + 0.2)
+    assert genset.ringing_frequency(dense, genset.STEP_TIMES[1]) == \
+        pytest.approx(genset.torsional_frequency(), rel=0.05)

@@ -176,7 +176,7 @@ def test_a_mode_flag_may_select_equations_of_two_kinds_but_each_must_balance():
 EXAMPLES = ["thermal_rc", "cooling_loop", "engine_coastdown", "engine_cooling",
             "engine_cycle", "engine_exhaust", "engine_frequency_control",
             "engine_step_loading", "indirect_cooling", "parallel_cooling", "pump_dropout",
-            "simple_cooling", "electric_pump", "fan_cooling"]
+            "simple_cooling", "electric_pump", "fan_cooling", "engine_genset"]
 #: Modelica FluidHeatFlow's classics use its unit medium (every property 1)
 UNIT_MEDIUM = {"indirect_cooling", "parallel_cooling", "pump_dropout", "simple_cooling"}
 

@@ -1,5 +1,5 @@
-"""Ground, resistor (optionally heating a thermal port), capacitor, inductor and the
-electromotive force that couples a circuit to a rotating shaft."""
+"""Ground, resistor (optionally heating a thermal port), variable conductor, capacitor,
+inductor and the electromotive force that couples a circuit to a rotating shaft."""
 
 from ...components import ELECTRICAL, ROTATIONAL, THERMAL, Component, der
 from .interfaces import OnePort, TwoPin
@@ -117,4 +117,28 @@ class EMF(TwoPin):
             self.v == self.k * self.w,
             self.tau == self.k * self.i,
             self.flange.tau == -self.tau,
+        ]
+
+
+class VariableConductor(OnePort):
+    """Conductance from the input signal ``G`` (S, >= 0): ``i = G v``.
+
+    A load bank switched in steps. ``G = 0`` is an open circuit, which is fine
+    across a voltage source but not in series with an inductance (a machine's
+    armature): its current is then held at zero by an equation that no longer
+    names the voltage, and the DAE is singular; keep a small conductance there.
+    Variables: ``v`` (V), ``i`` (A), ``LossPower`` (W, ``v i``, the heat the load
+    takes).
+    """
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.G = self.input("G", unit="S", nominal=0.1, description="conductance")
+        self.LossPower = self.variable("LossPower", unit="W", nominal=1e3,
+                                       description="power taken, v i")
+
+    def equations(self):
+        return OnePort.equations(self) + [
+            self.i == self.G * self.v,
+            self.LossPower == self.v * self.i,
         ]
