@@ -193,6 +193,58 @@ def test_an_event_at_the_last_output_point_leaves_it_right_continuous():
     assert short.final("loss.Q_flow") == pytest.approx(longer["loss.Q_flow"][4], rel=1e-9)
 
 
+@pytest.mark.parametrize("t_switch", [2.0, 2.3])  # on an output point and between two
+def test_two_tables_switching_at_one_time_both_switch(t_switch):
+    # the second event's condition was already at zero when the first had been applied,
+    # so it was never seen to cross: its table kept its old value for the rest of the run
+    from benchtwin.library.control import Add, TimeTable
+    s = heated_mass()
+    s.base = TimeTable("base", times=[0.0, t_switch], values=[1000.0, 2000.0], unit="W")
+    s.extra = TimeTable("extra", times=[0.0, t_switch], values=[0.0, 500.0], unit="W")
+    s.sum = Add("sum", unit="W")
+    bt.connect(s.base.y, s.sum.u1)
+    bt.connect(s.extra.y, s.sum.u2)
+    bt.connect(s.sum.y, s.heat.Q_flow)
+    res = bt.simulate(s, 5.0, dt=0.5, rtol=1e-10, atol=1e-10)
+    assert sorted(origin for _, origin, _ in res.events) == ["base", "extra"]
+    assert all(t == pytest.approx(t_switch) for t, _, _ in res.events)
+    # C dT/dt = Q - G (T - 300): 1000 W, then 2500 W from the switch
+    tau = 100.0 / 10.0
+    T_switch = 300 + 100 * (1 - np.exp(-t_switch / tau))
+    T_end = 300 + 250 + (T_switch - 550) * np.exp(-(5.0 - t_switch) / tau)
+    assert res.final("mass.T") == pytest.approx(T_end, rel=1e-9)
+
+
+@pytest.mark.parametrize("t0", [2.0, 3.5, 7.0])
+def test_a_run_from_a_later_start_sees_the_switches_already_due(t0):
+    # a table switching at 2 and 6 s and a step at 2 s, run from t0 (bench data with their
+    # own clock): the switches before t0 once never happened, as nothing crossed
+    from benchtwin.library.control import Add, Step, TimeTable
+    s = heated_mass()
+    s.schedule = TimeTable("schedule", times=[0.0, 2.0, 6.0], values=[100.0, 200.0, 400.0],
+                           unit="W")
+    s.step = Step("step", height=1000.0, start_time=2.0, unit="W")
+    s.sum = Add("sum", unit="W")
+    bt.connect(s.schedule.y, s.sum.u1)
+    bt.connect(s.step.y, s.sum.u2)
+    bt.connect(s.sum.y, s.heat.Q_flow)
+    res = bt.simulate(s, t0 + 4.0, t0=t0, dt=0.5, rtol=1e-10, atol=1e-10)
+    expected = np.where(res.t < 6.0, 200.0, 400.0) + 1000.0
+    np.testing.assert_allclose(res["sum.y"], expected)
+    # the switches due at t0 are recorded at t0; the one at 6 s, if ahead, at 6 s
+    times = [t for t, _, _ in res.events]
+    assert times == [t0] * (2 + (t0 >= 6.0)) + ([6.0] if t0 < 6.0 <= t0 + 4.0 else [])
+
+
+def test_a_step_at_t0_zero_is_in_effect_without_an_event():
+    from benchtwin.library.control import Step
+    s = heated_mass()
+    s.step = Step("step", height=500.0, start_time=0.0, unit="W")
+    bt.connect(s.step.y, s.heat.Q_flow)
+    res = bt.simulate(s, 1.0, dt=0.5)
+    assert res.events == [] and np.all(res["step.y"] == 500.0)
+
+
 def test_table_breakpoint_off_the_output_grid_is_honoured():
     s = heated_mass()
     t_step = 1.2345

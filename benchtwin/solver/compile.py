@@ -315,6 +315,11 @@ class CompiledSystem:
         self.z_init = ca.Function("z_init", ins, [_vec(z_init)], names, ["z_guess"])
         self.events = ca.Function("events", ins, [_vec([e.condition for e in s.events])],
                                   names, ["g"])
+        #: events whose condition reads only time and parameters (a table's switch, a
+        #: step): a run that starts after one is due fires it first (see Simulator)
+        varying = ca.vertcat(self.x, self.z, self.u)
+        self.time_events = [k for k, e in enumerate(s.events)
+                            if not ca.depends_on(ca.SX(e.condition), varying)]
         self.event_updates = []
         # indices of the parameters and states an event sets (30,000 parameters hashed
         # for nothing cost 40 ms in a system without events)
@@ -472,7 +477,8 @@ class CompiledSystem:
     def __getstate__(self):
         state = {k: getattr(self, k) for k in self._FUNCTIONS}
         state.update(info=self.info, output_paths=self.output_paths,
-                     event_updates=self.event_updates, seconds=self.build_seconds,
+                     event_updates=self.event_updates, time_events=self.time_events,
+                     seconds=self.build_seconds,
                      sizes=(self.nx, self.nz, self.np, self.nu),
                      index_reduced=self.index_reduced, tunable=self.tunable)
         return state
@@ -483,6 +489,7 @@ class CompiledSystem:
         self.info = state["info"]
         self.output_paths = state["output_paths"]
         self.event_updates = state["event_updates"]
+        self.time_events = state.get("time_events", [])
         self.nx, self.nz, self.np, self.nu = state["sizes"]
         self.index_reduced = state.get("index_reduced", False)
         self.tunable = state.get("tunable")

@@ -223,6 +223,7 @@ class Simulator:
                     raise InputError(f"x0[{path!r}] is {val!r}, not a finite number",
                                      hint="give the initial value in the state's unit")
         u_at = lambda tt: np.array([sg.at(tt) for sg in signals])  # noqa: E731
+        p, due = self._due_at_start(x, self.s.z_start, p, u_at(grid[0]), grid[0], signals)
         z, report = consistent_initial(self.c, x, self.s.z_start, p, u_at(grid[0]), grid[0])
         z_solved = True  # z solves the algebraic equations at the start of the next span
         bps = set()
@@ -233,7 +234,7 @@ class Simulator:
         Z = np.zeros((self.c.nz, len(grid)))
         P = np.zeros((self.c.np, len(grid)))
         X[:, 0], Z[:, 0], P[:, 0] = x, z, p
-        events = []
+        events = due
         k = 0  # index of the last grid point filled
         ta = grid[0]
         # output points a piece of integration may span (unbounded without events).
@@ -294,16 +295,22 @@ class Simulator:
                         if abs(grid[k] - tb) <= 1e-12 * max(1.0, abs(tb)):
                             Z[:, k] = z
                     break
-                j, ev_index, te, xe, ze = hit  # crossing after pts[j]
+                j, ev_index, te, xe, ze, g_before = hit  # crossing after pts[j]
                 n_out = int(np.searchsorted(grid[idx], te, side="left"))  # points before te
                 lookahead = max(MIN_LOOKAHEAD, 2 * (n_out + 1))
                 X[:, k + 1:k + 1 + n_out] = xs[:, :n_out]
                 Z[:, k + 1:k + 1 + n_out] = zs[:, :n_out]
                 P[:, k + 1:k + 1 + n_out] = p[:, None]
                 k += n_out
-                x, p = self._apply_event(ev_index, xe, ze, p, te, signals)
+                fired = []
+                while ev_index is not None:
+                    x, p = self._apply_event(ev_index, xe, ze, p, te, signals)
+                    xe = x
+                    fired.append(ev_index)
+                    events.append((te, self.s.events[ev_index].origin,
+                                   self.s.events[ev_index].label))
+                    ev_index = self._simultaneous(fired, g_before, xe, ze, p, te, u_at(te))
                 z, z_solved = ze, False
-                events.append((te, self.s.events[ev_index].origin, self.s.events[ev_index].label))
                 ta = te
                 if len(events) > 10000:
                     raise SimulationError("more than 10000 events: the model chatters",
@@ -607,7 +614,46 @@ class Simulator:
             if hi - lo < tol:
                 break
         xe, ze = state_at(hi)
-        return 0, i, hi, xe, ze
+        return 0, i, hi, xe, ze, ga
+
+    def _due_at_start(self, x, z, p, u, t0, signals):
+        """Fire the time events already due at ``t0``; returns the parameters after them
+        and the events fired, ``[(t0, origin, label)]``.
+
+        A step or a table declares its discrete start for a run from t = 0; a run from
+        a later ``t0`` (bench data with their own clock) would never see a switch before
+        it cross, so each one due is applied here, as often as it is due (a table's
+        every past switch). Events on states (a switch on a temperature) are left to the
+        start values the model was given."""
+        fired = []
+        for _ in range(10000):
+            g = self._g(x, z, p, u, t0)
+            due = [k for k in self.c.time_events
+                   if (self._directions[k] > 0 and g[k] >= 0)
+                   or (self._directions[k] < 0 and g[k] <= 0)]
+            for k in due:
+                x_new, p_new = self._apply_event(k, x, z, p, t0, signals)
+                if np.array_equal(p_new, p) and np.array_equal(x_new, x):
+                    continue  # already in effect (a step at t0 = 0 starts on)
+                x, p = x_new, p_new
+                fired.append((t0, self.s.events[k].origin, self.s.events[k].label))
+                break
+            else:
+                return p, fired
+        raise SimulationError(f"the time events at t0 = {t0:g} s keep firing",
+                              hint=f"check the event of {fired[-1][1]}")
+
+    def _simultaneous(self, fired, g_before, x, z, p, t, u):
+        """The next event to fire at ``t`` after those ``fired``: one whose condition has
+        crossed from just before ``t`` (``g_before``) to ``t`` with their updates applied
+        (two tables switching at one time, an update that arms another event), or None.
+        Each event fires once an instant."""
+        if len(fired) >= len(self.s.events):
+            return None
+        g_now = self._g(x, z, p, u, t)
+        again = [k for k in np.flatnonzero(_crossing(g_before, g_now, self._directions))
+                 if k not in fired]
+        return int(again[0]) if again else None
 
     def _apply_event(self, i, x, z, p, t, signals):
         pk, xk, f = self.c.event_updates[i]
