@@ -23,7 +23,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLES = ("engine_cooling", "engine_step_loading", "engine_frequency_control",
             "engine_exhaust", "engine_cycle", "engine_coastdown", "pump_dropout",
             "indirect_cooling", "parallel_cooling", "cooling_loop", "simple_cooling",
-            "thermal_rc")
+            "thermal_rc", "electric_pump", "fan_cooling", "engine_genset")
 
 
 def time_example(name, repeats):

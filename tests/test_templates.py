@@ -45,6 +45,23 @@ def test_traced_equations_equal_direct_ones(example, monkeypatch):
     assert np.allclose(direct, traced, rtol=1e-12, atol=1e-12, equal_nan=True)
 
 
+@pytest.mark.parametrize("example", ["electric_pump", "engine_genset"])
+def test_a_second_build_in_one_process_is_the_first(example, monkeypatch):
+    # parts of a composite (the DC machine's resistor, inductor, EMF...) were materialized
+    # as written by the composite's balance check once their class had been traced, so a
+    # second build kept equations the first had substituted, and ran differently
+    import benchtwin as bt
+    monkeypatch.setattr(templates, "ENABLED", True)
+    monkeypatch.setattr(templates, "_templates", {})
+    module = importlib.import_module(f"examples.{example}")
+    flats = [flatten(module.build(), definitions=True) for _ in range(2)]
+    assert len(flats[0].equations) == len(flats[1].equations)
+    assert len(flats[0].definitions) == len(flats[1].definitions)
+    runs = [bt.simulate(module.build(), 2.0, dt=0.1) for _ in range(2)]
+    for path in runs[0].paths:
+        np.testing.assert_array_equal(runs[0][path], runs[1][path], err_msg=path)
+
+
 def test_library_classes_are_traced_and_replayed(monkeypatch):
     monkeypatch.setattr(templates, "ENABLED", True)
     monkeypatch.setattr(templates, "_templates", {})

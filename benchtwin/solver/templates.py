@@ -444,6 +444,11 @@ def materialize(comps):
     for template, members in groups.values():
         for comp, equations in zip(members, _replay_batch(members, template)):
             comp.__dict__["_equation_cache"] = equations
+            # a build still replays it with its class's definitions substituted, as the
+            # instance the class was traced on: a subsystem's balance check materializes
+            # its parts as written, and a second build would otherwise differ from the
+            # first (which had traced them)
+            comp.__dict__["_template"] = template
 
 
 def instream_streams(comp, template):
