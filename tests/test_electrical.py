@@ -316,3 +316,26 @@ def test_genset_holds_speed_and_voltage_follows_the_armature_drop():
     dense = genset.run(dt=1e-4, t_end=genset.STEP_TIMES[1] + 0.2)
     assert genset.ringing_frequency(dense, genset.STEP_TIMES[1]) == \
         pytest.approx(genset.torsional_frequency(), rel=0.05)
+
+
+def test_steady_state_from_a_simulation_guess_is_the_long_run_end():
+    # cold and at rest, the electric-pump loop's steady state (hot, running, the PI at its
+    # operating voltage) is out of the solver's reach; from a short run towards it, not
+    from benchtwin.examples import electric_pump
+    inputs = {"heat": 40e3, "air_mass_flow": 1.0, "T_set": electric_pump.T_SET}
+    with pytest.raises(bt.errors.InitializationError, match="guess=res"):
+        bt.steady_state(electric_pump.build(), inputs=inputs)
+    short = bt.simulate(electric_pump.build(), 300.0, dt=10.0, inputs=inputs)
+    ss = bt.steady_state(electric_pump.build(), inputs=inputs, guess=short)
+    long = bt.simulate(electric_pump.build(), 3000.0, dt=100.0, inputs=inputs, rtol=1e-9,
+                       atol=1e-9)
+    assert ss["engine_out.T"] == pytest.approx(electric_pump.T_SET, abs=1e-9)
+    for path in ("driver.v", "motor.rotor.w", "pump.V_flow", "jacket.T_block"):
+        assert ss[path] == pytest.approx(long.final(path), rel=1e-6), path
+    # a guess by path works the same; a path that is no unknown is refused by name
+    states = {p: short.final(p) for p in ("jacket.T", "jacket.T_block", "radiator.T",
+                                          "motor.rotor.w", "regulator.x_i")}
+    assert bt.steady_state(electric_pump.build(), inputs=inputs, guess=states)[
+        "driver.v"] == pytest.approx(ss["driver.v"], rel=1e-9)
+    with pytest.raises(bt.errors.InputError, match="'motor.rotor.omega'.*did you mean"):
+        bt.steady_state(electric_pump.build(), inputs=inputs, guess={"motor.rotor.omega": 70})

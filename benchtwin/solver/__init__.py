@@ -15,7 +15,7 @@ from ..components.component import Component
 from ..errors import InputError, StructuralError, wrong_kind
 from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
-from .results import Result
+from .results import Result, did_you_mean
 from .simulate import Simulator
 from .steady import steady_state as _steady
 from .structure import StructuredDAE, structure
@@ -128,8 +128,14 @@ def simulate(system, t_end, compile_c=False, tunable=None, **kw):
     return Simulator(csys).simulate(t_end, **kw)
 
 
-def steady_state(system, inputs=None, params=None, t=0.0):
-    """Steady state of ``system`` with constant ``inputs`` ({path: value})."""
+def steady_state(system, inputs=None, params=None, t=0.0, guess=None):
+    """Steady state of ``system`` with constant ``inputs`` ({path: value}).
+
+    ``guess`` starts the solver somewhere other than the declared start values: a
+    :class:`Result` (its last point, e.g. a run towards the operating point) or
+    ``{path: value}`` for any states and algebraic unknowns (the rest keep their starts).
+    A circuit started cold and at rest, whose steady state is hot and running, needs one.
+    """
     import numpy as np
     if not isinstance(system, (CompiledSystem, Component)):
         raise wrong_kind("steady_state()", "a Component or a CompiledSystem", system,
@@ -151,4 +157,39 @@ def steady_state(system, inputs=None, params=None, t=0.0):
         except (TypeError, ValueError):
             raise InputError(f"steady_state(): input {path} must be a constant number, "
                              f"got {value!r}", hint="give its value in its unit") from None
-    return _steady(csys, p, np.array(u), t)
+    x_guess, z_guess = _steady_guess(csys, guess)
+    return _steady(csys, p, np.array(u), t, x_guess=x_guess, z_guess=z_guess)
+
+
+def _steady_guess(csys, guess):
+    """``(x, z)`` start vectors from a Result's last point or ``{path: value}``."""
+    import numpy as np
+    if guess is None:
+        return None, None
+    info = csys.info
+    if isinstance(guess, Result):
+        known = set(guess.paths)
+        values = {path: guess.final(path) for path in list(info.x_paths) + list(info.z_paths)
+                  if path in known}
+    elif isinstance(guess, dict):
+        values = dict(guess)
+        unknown = sorted(set(values) - set(info.x_paths) - set(info.z_paths))
+        if unknown:
+            raise InputError(f"steady_state(): guess names {unknown[0]!r}, which is neither a "
+                             "state nor an algebraic unknown of the system"
+                             + did_you_mean(unknown[0], list(info.x_paths) + list(info.z_paths)),
+                             hint="give guesses for states and algebraic unknowns by path, "
+                                  "or pass a simulation's Result")
+    else:
+        raise wrong_kind("steady_state(guess=...)", "a Result or a dict {path: value}", guess)
+    x = np.array(info.x_start, dtype=float)
+    z = np.array(info.z_start, dtype=float)
+    for vec, paths in ((x, info.x_paths), (z, info.z_paths)):
+        for k, path in enumerate(paths):
+            if path in values:
+                try:
+                    vec[k] = float(values[path])
+                except (TypeError, ValueError):
+                    raise InputError(f"steady_state(): guess[{path!r}] must be a number, got "
+                                     f"{values[path]!r}") from None
+    return x, z
