@@ -107,23 +107,32 @@ def electric_power(res):
 
 
 def energy_balance(res):
-    """Terms of the drive's energy balance over the run (J).
+    """Terms of the drive's energy balance over the run (J): see :func:`drive_energy`,
+    the load being the pump's shaft work (``shaft``)."""
+    w = res["motor.rotor.w"]
+    return drive_energy(res, "motor", "driver", "shaft", res["pump.flange.tau"] * w)
 
-    ``electric`` (drawn from the driver) should equal ``joule`` (armature) +
-    ``bearing`` + ``shaft`` (work into the pump) + ``kinetic`` (rotor's) +
-    ``magnetic`` (the armature inductance's): returns every term and
-    ``imbalance``, electric minus the rest, relative to electric.
+
+def drive_energy(res, motor, driver, load, load_power):
+    """Energy balance of a DC motor drive over the run (J).
+
+    ``electric`` (what the source ``driver`` delivered) should equal ``joule``
+    (armature) + ``bearing`` + the ``load``'s work (``load_power`` in W over
+    ``res.t``) + ``kinetic`` (the rotor's) + ``magnetic`` (the armature
+    inductance's), for the :class:`DCMotor` at path ``motor``; returns every
+    term and ``imbalance``, electric minus the rest, relative to electric. The
+    integrals are trapezoids over the output grid, so it must resolve the
+    drive's transients.
     """
-    t = res.t
-    p = res.parameters
-    w, i = res["motor.rotor.w"], res["motor.emf.i"]
+    t, p = res.t, res.parameters
+    w, i = res[f"{motor}.rotor.w"], res[f"{motor}.emf.i"]
     terms = {
-        "electric": np.trapezoid(electric_power(res), t),
-        "joule": np.trapezoid(res["motor.armature.LossPower"], t),
-        "bearing": np.trapezoid(p["motor.bearing.d"] * w * w, t),
-        "shaft": np.trapezoid(res["pump.flange.tau"] * w, t),
-        "kinetic": 0.5 * p["motor.rotor.J"] * (w[-1] ** 2 - w[0] ** 2),
-        "magnetic": 0.5 * p["motor.inductance.L"] * (i[-1] ** 2 - i[0] ** 2),
+        "electric": np.trapezoid(-res[f"{driver}.v"] * res[f"{driver}.i"], t),
+        "joule": np.trapezoid(res[f"{motor}.armature.LossPower"], t),
+        "bearing": np.trapezoid(p[f"{motor}.bearing.d"] * w * w, t),
+        load: np.trapezoid(load_power, t),
+        "kinetic": 0.5 * p[f"{motor}.rotor.J"] * (w[-1] ** 2 - w[0] ** 2),
+        "magnetic": 0.5 * p[f"{motor}.inductance.L"] * (i[-1] ** 2 - i[0] ** 2),
     }
     rest = sum(v for k, v in terms.items() if k != "electric")
     terms["imbalance"] = (terms["electric"] - rest) / terms["electric"]

@@ -26,9 +26,10 @@ from benchtwin.library.electrical import DCMotor, Ground, SignalVoltage
 from benchtwin.library.thermofluid import Pump, ShaftFan, TemperatureSensor
 
 try:  # run as benchtwin.examples.fan_cooling or as a script beside cooling_loop.py
-    from . import cooling_loop
+    from . import cooling_loop, electric_pump
 except ImportError:  # pragma: no cover - python examples/fan_cooling.py
     import cooling_loop
+    import electric_pump
 
 COOLANT = cooling_loop.COOLANT
 T_OFF, T_ON = 363.0, 368.0   # K, the thermo-switch's thresholds
@@ -95,31 +96,18 @@ def switches(res):
     return [(t, label) for t, origin, label in res.events if label.startswith("switch")]
 
 
-def electric_power(res):
-    """Power the driver delivers to the fan motor (W)."""
-    return -res["driver.v"] * res["driver.i"]
+#: power the driver delivers to the fan motor (W): the pump drive's, same paths
+electric_power = electric_pump.electric_power
 
 
 def energy_balance(res):
-    """The fan drive's energy terms over the run (J) and their relative ``imbalance``:
-    electric = armature heat + bearing + fan work + rotor and coil energy.
+    """The fan drive's energy terms over the run (J) and their relative ``imbalance``
+    (:func:`electric_pump.drive_energy`, the load being the fan's work ``fan``).
 
     The integrals are trapezoids over the output grid, so the grid must resolve a
     start's inrush current (``run(dt=0.01)``; on 1 s the imbalance is about 1 %).
     """
-    t, p = res.t, res.parameters
-    w, i = res["motor.rotor.w"], res["motor.emf.i"]
-    terms = {
-        "electric": np.trapezoid(electric_power(res), t),
-        "joule": np.trapezoid(res["motor.armature.LossPower"], t),
-        "bearing": np.trapezoid(p["motor.bearing.d"] * w * w, t),
-        "fan": np.trapezoid(res["fan.P"], t),
-        "kinetic": 0.5 * p["motor.rotor.J"] * (w[-1] ** 2 - w[0] ** 2),
-        "magnetic": 0.5 * p["motor.inductance.L"] * (i[-1] ** 2 - i[0] ** 2),
-    }
-    rest = sum(v for k, v in terms.items() if k != "electric")
-    terms["imbalance"] = (terms["electric"] - rest) / terms["electric"]
-    return terms
+    return electric_pump.drive_energy(res, "motor", "driver", "fan", res["fan.P"])
 
 
 def table(res):
