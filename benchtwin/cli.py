@@ -172,6 +172,11 @@ def build_parser():
                         "radiator.UA=1500); repeat for more")
     p.set_defaults(func=cmd_simulate)
 
+    p = sub.add_parser("examples", parents=[common], help="list the bundled examples",
+                       description="List the bundled examples, each with the first line of "
+                                   "its docstring; run one with `benchtwin simulate NAME`.")
+    p.set_defaults(func=cmd_examples)
+
     p = sub.add_parser("check", parents=[common], help="structural report of an example",
                        description="Flatten and analyse the example's system; print counts, "
                                    "states, BLT blocks, parameters, inputs and the unit check.")
@@ -215,6 +220,17 @@ def build_parser():
 
 
 # -- simulate ---------------------------------------------------------------------
+def cmd_examples(args):
+    from .io.examples import example_summaries
+    rows = example_summaries()
+    width = max(len(name) for name, _ in rows)
+    for name, line in rows:
+        print(f"{name:<{width}}  {line}")
+    print("\nbenchtwin simulate NAME runs one (NAME.csv, NAME.png); benchtwin check NAME "
+          "reports its structure")
+    return 0
+
+
 def cmd_simulate(args):
     from .io.examples import example_name, load_example
     from .solver.results import Result

@@ -149,6 +149,16 @@ def test_graph_components_to_stdout(tmp_path):
     assert g.nodes["wall"]["class"] == "ThermalConductor"
 
 
+def test_examples_lists_every_bundled_example_with_its_first_line(tmp_path):
+    from benchtwin.io.examples import bundled_examples
+    out = bt("examples", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    lines = {line.split()[0]: line for line in out.stdout.splitlines() if line.strip()}
+    assert set(bundled_examples()) <= set(lines)
+    assert "Thermal RC decay" in lines["thermal_rc"]
+    assert "benchtwin simulate NAME" in out.stdout
+
+
 def test_bad_example_name_exits_2_without_traceback(tmp_path):
     out = bt("simulate", "thermal_cr", cwd=tmp_path)
     assert out.returncode == 2

@@ -31,6 +31,29 @@ def bundled_examples():
                   if not m.name.startswith("_"))
 
 
+def example_summaries():
+    """``[(name, first line of its docstring)]`` of the bundled examples, sorted, read
+    from their source without importing them.
+
+    Examples
+    --------
+    >>> dict(example_summaries())["thermal_rc"][:19]
+    'Thermal RC decay: a'
+    """
+    import ast
+    import benchtwin.examples as pkg
+    out = []
+    for name in bundled_examples():
+        path = os.path.join(pkg.__path__[0], f"{name}.py")
+        try:
+            with open(path, encoding="utf-8") as f:
+                doc = ast.get_docstring(ast.parse(f.read())) or ""
+        except (OSError, SyntaxError):
+            doc = ""
+        out.append((name, doc.strip().splitlines()[0] if doc.strip() else ""))
+    return out
+
+
 def example_name(spec):
     """Short name of an example spec: the module name or the file's stem.
 
