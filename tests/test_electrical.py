@@ -339,3 +339,15 @@ def test_steady_state_from_a_simulation_guess_is_the_long_run_end():
         "driver.v"] == pytest.approx(ss["driver.v"], rel=1e-9)
     with pytest.raises(bt.errors.InputError, match="'motor.rotor.omega'.*did you mean"):
         bt.steady_state(electric_pump.build(), inputs=inputs, guess={"motor.rotor.omega": 70})
+
+
+def test_an_unconnected_heat_port_is_named_when_nothing_can_be_solved():
+    # the Joule heat has nowhere to go: no consistent start exists, and the message says
+    # which port was left open
+    s = series("hot", ConstantVoltage("src", V=12.0), Resistor("r", R=10.0, heat_port=True))
+    with pytest.raises(bt.errors.InitializationError,
+                       match=r"r\.heat_port is connected to nothing") as err:
+        bt.simulate(s, 1.0)
+    assert "connect the open port" in str(err.value)
+    with pytest.raises(bt.errors.InitializationError, match=r"r\.heat_port is connected"):
+        bt.steady_state(s)

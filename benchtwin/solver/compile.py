@@ -15,6 +15,7 @@ import casadi as ca
 import numpy as np
 
 from ..components.gcpause import gc_paused
+from ..components.ports import Port
 from ..components.variables import symbol_path, time
 from ..errors import InputError, ModelDefinitionError, ParameterRangeError
 from .buffers import call_into_numpy
@@ -81,6 +82,19 @@ class SystemInfo:
     bounds: list = field(default_factory=list)  # (path, min, max, nominal, owner path)
     #: indices of the parameters evaluated into the equations at build (``tunable``)
     evaluated: frozenset = field(default_factory=frozenset)
+    #: paths of the physical ports connected to nothing (their flow is zero)
+    open_ports: list = field(default_factory=list)
+
+    def open_ports_note(self, origin_text):
+        """What to add to a message about an equation of ``origin_text`` ("r (combined):
+        0 = ...") when its component has ports connected to nothing, else ""."""
+        owner = origin_text.split(":")[0].split(" (")[0].strip()
+        ports = [p for p in self.open_ports if p.rsplit(".", 1)[0] == owner]
+        if not ports:
+            return ""
+        return (f"; {', '.join(ports)} {'is' if len(ports) == 1 else 'are'} connected to "
+                "nothing, so no heat, current or fluid flows there: an unconnected port "
+                "often leaves an equation no solution")
 
     def check_parameter(self, k, value):
         """Range-check parameter ``k`` and check that it may change (see
@@ -166,7 +180,9 @@ def system_info(s):
         s.u_start, dict(s.units), [EventInfo(e.origin, e.label, e.direction) for e in s.events],
         [EquationInfo(e) for e in s.alg_origins], dict(s.stats),
         [(v.path, v.min, v.max, v.nominal, getattr(v.owner, "path", ""))
-         for v in s.flat.declared_variables() if v.min > -math.inf or v.max < math.inf])
+         for v in s.flat.declared_variables() if v.min > -math.inf or v.max < math.inf],
+        open_ports=[cs.ports[0].path for cs in s.flat.sets
+                    if len(cs.ports) == 1 and not cs.open and isinstance(cs.ports[0], Port)])
 
 
 def _owner_label(decl):

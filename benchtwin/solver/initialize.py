@@ -98,9 +98,11 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     if not res < tol:
         worst = int(np.argmax(np.abs(np.array(csys.dae(x0, z0, p, u0, t0)[1]).ravel())))
         origin = s.alg_origins[worst].describe() if s.alg_origins else "?"
+        note = s.open_ports_note(origin) if hasattr(s, "open_ports_note") else ""
         raise InitializationError(
             f"no consistent initial point: the algebraic equations keep a residual of "
-            f"{res:.3g} (worst: {origin})",
-            hint="give better start values (start=...) to the algebraic variables of that "
-                 "component, or check its parameters", report=report)
+            f"{res:.3g} (worst: {origin}){note}",
+            hint=("connect the open port, or build the part without it" if note else
+                  "give better start values (start=...) to the algebraic variables of that "
+                  "component, or check its parameters"), report=report)
     return z0, report

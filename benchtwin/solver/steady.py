@@ -51,10 +51,11 @@ def steady_state(csys, p, u, t=0.0, x_guess=None, z_guess=None, tol=1e-8):
         rows = np.concatenate([np.abs(ode), np.abs(alg)])
         k = int(np.nanargmax(rows)) if rows.size and not np.isnan(rows).all() else 0
         worst = f"der({s.x_paths[k]}) = {ode[k]:.3g}" if k < csys.nx else _row_name(csys, k)
+        note = s.open_ports_note(worst) if hasattr(s, "open_ports_note") else ""
         if len(worst) > 300:  # a mixing equation prints every stream it mixes
             worst = worst[:300] + " ..."
         raise InitializationError(
-            f"no steady state found (max residual {res:.3g}; worst: {worst})",
+            f"no steady state found (max residual {res:.3g}; worst: {worst}){note}",
             hint="start the solver near the operating point: steady_state(..., guess=res) "
                  "with res a simulation towards it, or guess={path: value}; or check that "
                  "a steady state exists (a state driven by a constant source has none)")
