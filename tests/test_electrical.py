@@ -12,7 +12,7 @@ import benchtwin as bt
 from benchtwin.errors import NetworkReferenceError, ParameterRangeError
 from benchtwin.library.electrical import (Battery, Capacitor, ConstantCurrent, ConstantVoltage,
                                           CurrentSensor, DCMotor, Ground, Inductor, Resistor,
-                                          VariableConductor, VoltageSensor)
+                                          SignalVoltage, VariableConductor, VoltageSensor)
 from benchtwin.library.mechanical import ConstantSpeed, Torque
 from benchtwin.library.thermal import HeatCapacitor
 
@@ -351,3 +351,89 @@ def test_an_unconnected_heat_port_is_named_when_nothing_can_be_solved():
     assert "connect the open port" in str(err.value)
     with pytest.raises(bt.errors.InitializationError, match=r"r\.heat_port is connected"):
         bt.steady_state(s)
+
+
+def diode_current(v, Ids=1e-6, Vt=0.04, M=15.0, R=1e8):
+    x = v / Vt
+    e = math.exp(min(x, M)) * (1 + max(x - M, 0.0))
+    return Ids * (e - 1) + v / R
+
+
+@pytest.mark.parametrize("V", [5.0, -5.0])
+def test_a_diode_and_resistor_settle_where_shockley_and_ohm_agree(V):
+    from scipy.optimize import brentq
+    from benchtwin.library.electrical import Diode
+    R = 100.0
+    s = series("d", ConstantVoltage("src", V=V), Resistor("r", R=R), Diode("d"))
+    res = bt.simulate(s, 1.0, dt=0.5, rtol=1e-10, atol=1e-12)
+    # V = R i(v_d) + v_d
+    v_d = brentq(lambda v: V - R * diode_current(v) - v, -abs(V), abs(V), xtol=1e-14)
+    assert res.final("d.v") == pytest.approx(v_d, abs=1e-9)
+    assert res.final("d.i") == pytest.approx(diode_current(v_d), rel=1e-8, abs=1e-15)
+    if V > 0:  # conducting, about 46 mA: v = Vt ln(1 + i / Ids), below the linear part
+        i = (V - v_d) / R
+        assert res.final("d.i") == pytest.approx(i, rel=1e-9)
+        assert v_d == pytest.approx(0.04 * math.log(1 + i / 1e-6), rel=1e-6) and v_d < 0.6
+    else:      # blocking: only the saturation current and the leakage flow
+        assert res.final("d.i") == pytest.approx(-1e-6 - 5.0 / 1e8, rel=1e-6)
+
+
+def test_a_half_wave_rectifier_charges_to_the_peak_less_the_forward_drop():
+    from benchtwin.library.control import Sine
+    from benchtwin.library.electrical import Diode
+    s = bt.Component("rectifier")
+    s.wave = Sine("wave", amplitude=12.0, f=50.0, unit="V")
+    s.src = SignalVoltage("src")
+    s.d = Diode("d")
+    s.c = Capacitor("c", C=1e-3)
+    s.load = Resistor("load", R=1e3)   # RC = 1 s, fifty periods: ripple about 2 %
+    s.gnd = Ground("gnd")
+    bt.connect(s.wave.y, s.src.v)
+    bt.connect(s.src.p, s.d.p)
+    bt.connect(s.d.n, s.c.p, s.load.p)
+    bt.connect(s.src.n, s.c.n, s.load.n, s.gnd.p)
+    res = bt.simulate(s, 0.5, dt=1e-4, rtol=1e-8, atol=1e-10)
+    late = res.t > 0.3
+    v = res["c.v"][late]
+    # the capacitor follows the peaks less the diode's drop, and sags between them by
+    # about the load's share of a period, T / (R C)
+    assert 10.8 < v.max() < 11.6
+    assert (v.max() - v.min()) / v.max() == pytest.approx(0.02 * (1 - 0.25), rel=0.35)
+    # no current ever flows back through the diode beyond its leakage
+    assert res["d.i"].min() > -1e-5
+
+
+def test_a_diode_driven_hard_follows_the_linear_continuation_without_overflow():
+    from benchtwin.library.electrical import Diode
+    s = bt.Component("hard")
+    s.src = ConstantCurrent("src", I=-10.0)  # 10 A pushed through the diode from p to n
+    s.d = Diode("d")
+    s.gnd = Ground("gnd")
+    bt.connect(s.src.p, s.d.p)
+    bt.connect(s.src.n, s.d.n, s.gnd.p)
+    res = bt.simulate(s, 1.0, dt=0.5)
+    # i = Ids (exp(M) (1 + x - M) - 1) + v / R, solved for x = v / Vt (leakage is 1e-8 A)
+    x = 15.0 + (10.0 / 1e-6 + 1) / math.exp(15.0) - 1
+    assert res.final("d.v") == pytest.approx(0.04 * x, rel=1e-6)
+    assert np.isfinite(res["d.LossPower"]).all()
+
+
+def test_sine_source_follows_its_formula_and_holds_its_offset_before_the_start():
+    from benchtwin.library.control import Sine
+    sine = Sine("sine", amplitude=2.0, f=5.0, phase=0.3, offset=1.0, start_time=0.1)
+    res = bt.simulate(_signal_probe(sine), 0.5, dt=0.01)
+    t = res.t
+    expected = 1.0 + np.where(t >= 0.1, 2.0 * np.sin(2 * np.pi * 5.0 * (t - 0.1) + 0.3), 0.0)
+    np.testing.assert_allclose(res["sine.y"], expected, atol=1e-12)
+
+
+def _signal_probe(source):
+    """A system that holds ``source`` and integrates its output (a state to simulate)."""
+    from benchtwin.library.thermal import HeatCapacitor, PrescribedHeatFlow
+    s = bt.Component("probe")
+    s.add(source)
+    s.q = PrescribedHeatFlow("q")
+    s.m = HeatCapacitor("m", C=1.0)
+    bt.connect(s.q.port, s.m.port)
+    bt.connect(source.y, s.q.Q_flow)
+    return s

@@ -10,28 +10,14 @@ import pytest
 import benchtwin as bt
 from benchtwin.errors import ModelDefinitionError
 from benchtwin.examples import fan_cooling
-from benchtwin.library.control import Hysteresis
+from benchtwin.library.control import Hysteresis, Sine
 from benchtwin.library.mechanical import ConstantSpeed
 from benchtwin.library.thermofluid import ShaftFan
-from benchtwin import time
-
-
-class Sine(bt.Component):
-    """Output ``y = a sin(omega t)``."""
-
-    def __init__(self, name, a, omega):
-        super().__init__(name)
-        self.a, self.omega = a, omega
-        self.y = self.output("y")
-
-    def equations(self):
-        import casadi as ca
-        return [self.y == self.a * ca.sin(self.omega * time)]
 
 
 def switched_sine(u_low, u_high, on_start=False):
     s = bt.Component("relay")
-    s.src = Sine("src", 1.0, 2 * math.pi)  # period 1 s
+    s.src = Sine("src", amplitude=1.0, f=1.0)  # period 1 s
     s.switch = Hysteresis("switch", u_low=u_low, u_high=u_high, y_off=-2.0, y_on=3.0,
                           on_start=on_start)
     bt.connect(s.src.y, s.switch.u)

@@ -9,8 +9,8 @@ regulator is a :class:`PI`; a thermo-switched fan is a :class:`Hysteresis`.
 from .blocks import Add, FirstOrder, Gain, Limiter
 from .continuous import PI, PID
 from .interfaces import SISO, SignalSource
-from .sources import Constant, Ramp, Step, TimeTable
+from .sources import Constant, Ramp, Sine, Step, TimeTable
 from .switching import Hysteresis
 
-__all__ = ["PID", "PI", "Constant", "Step", "Ramp", "TimeTable", "Gain", "Add", "Limiter",
+__all__ = ["PID", "PI", "Constant", "Step", "Ramp", "Sine", "TimeTable", "Gain", "Add", "Limiter",
            "FirstOrder", "Hysteresis", "SISO", "SignalSource"]

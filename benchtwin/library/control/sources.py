@@ -1,10 +1,10 @@
-"""Signal sources: constant, step, ramp and time table.
+"""Signal sources: constant, step, ramp, sine and time table.
 
 Steps and table switches are events on time (``time - t_switch`` crossing
 upwards), so the integrator stops and restarts exactly at each switch
-instead of stepping blindly over a discontinuity. Switch times are meant to
-lie after the simulation start (a switch at or before ``t = 0`` counts as
-already done).
+instead of stepping blindly over a discontinuity. A switch at or before
+``t = 0`` counts as already done; a run from a later start takes every switch
+due by then at its start (see :meth:`~benchtwin.solver.Simulator.simulate`).
 """
 
 import casadi as ca
@@ -59,6 +59,33 @@ class Ramp(SignalSource):
         # fraction of the rise done, clipped to [0, 1]: continuous, kinks only
         f = ca.fmin(ca.fmax((time - self.start_time) / self.duration, 0.0), 1.0)
         return [self.y == self.offset + self.height * f]
+
+
+class Sine(SignalSource):
+    """``y = offset + amplitude sin(2 pi f (t - start_time) + phase)`` from ``start_time``
+    (s), ``offset`` before it.
+
+    Parameters: ``amplitude``, ``f`` (Hz, > 0), ``phase`` (rad), ``offset``,
+    ``start_time`` (s); all in the output's ``unit`` but f, phase and start_time.
+    """
+
+    def __init__(self, name, *, amplitude, f, phase=0.0, offset=0.0, start_time=0.0,
+                 unit="1"):
+        super().__init__(name, unit, offset)
+        self.amplitude = self.parameter("amplitude", amplitude, unit=unit,
+                                        description="amplitude")
+        self.f = self.parameter("f", f, unit="Hz", min=1e-12, description="frequency")
+        self.phase = self.parameter("phase", phase, unit="rad", description="phase at start")
+        self.offset = self.parameter("offset", offset, unit=unit, description="offset")
+        self.start_time = self.parameter("start_time", start_time, unit="s",
+                                         description="start of the oscillation")
+
+    def equations(self):
+        t = time - self.start_time
+        wave = self.amplitude * ca.sin(2 * ca.pi * self.f * t + self.phase)
+        # before the start: the offset alone (the sine's value there would be a jump
+        # if phase != 0; a kink where phase = 0)
+        return [self.y == self.offset + ca.if_else(t >= 0, wave, 0.0)]
 
 
 class TimeTable(SignalSource):

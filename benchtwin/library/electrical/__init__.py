@@ -2,18 +2,19 @@
 
 Enough to drive a cooling system's electric pump or fan, or to load an engine
 with an alternator: resistor (with an optional heat port), capacitor,
-inductor, a variable conductance (a load bank), ground, sources, meters, a battery and a
-permanent-magnet DC machine (motor or generator).
+inductor, a variable conductance (a load bank), a diode, ground, sources, meters, a
+battery and a permanent-magnet DC machine (motor or generator).
 Every circuit needs a :class:`Ground`.
 """
 
 from .basic import EMF, Capacitor, Ground, Inductor, Resistor, VariableConductor
 from .interfaces import OnePort, TwoPin
 from .machines import DCMotor
+from .semiconductors import Diode
 from .sensors import CurrentSensor, VoltageSensor
 from .sources import ConstantCurrent, ConstantVoltage, SignalCurrent, SignalVoltage
 from .storage import Battery
 
 __all__ = ["Ground", "Resistor", "VariableConductor", "Capacitor", "Inductor", "EMF", "ConstantVoltage",
            "SignalVoltage", "ConstantCurrent", "SignalCurrent", "VoltageSensor",
-           "CurrentSensor", "Battery", "DCMotor", "OnePort", "TwoPin"]
+           "CurrentSensor", "Battery", "DCMotor", "Diode", "OnePort", "TwoPin"]
