@@ -8,7 +8,8 @@ of the vehicle's speed. Twenty minutes in town traffic (25 kW, little ram
 air) are followed by ten on the highway (40 kW, ram air 1.6 kg/s).
 
 The driver's off state is 0 V, which brakes the fan through its armature in
-a fraction of a second; a relay opening the circuit would let it coast for
+a fraction of a second; ``build(relay=True)`` opens the circuit with a relay
+instead, a freewheeling diode across the motor, and the fan coasts down for
 a few seconds, against cooling cycles of minutes.
 
 What to look at: in traffic the fan cycles, switching exactly at the two
@@ -22,7 +23,8 @@ import numpy as np
 
 from benchtwin import Component, Table, connect, simulate
 from benchtwin.library.control import Add, Hysteresis
-from benchtwin.library.electrical import DCMotor, Ground, SignalVoltage
+from benchtwin.library.electrical import (ConstantVoltage, DCMotor, Diode, Ground, SignalVoltage,
+                                          Switch)
 from benchtwin.library.thermofluid import Pump, ShaftFan, TemperatureSensor
 
 try:  # run as benchtwin.examples.fan_cooling or as a script beside cooling_loop.py
@@ -42,10 +44,15 @@ SCHEDULE = [(0.0, 25000.0, 2000.0, 0.15), (1200.0, 40000.0, 3000.0, 1.6)]
 T_END = 1800.0  # s
 
 
-def build(**overrides):
+def build(relay=False, **overrides):
     """The loop with its switched fan; top-level inputs ``heat`` (W), ``pump_speed``
     (rpm) and ``ram_air`` (kg/s). ``**overrides``: parameter values by path
     (``"switch.u_high"`` or ``switch__u_high``), as in :func:`cooling_loop.build`.
+
+    ``relay=True``: the thermo-switch works a relay (:class:`Switch`) between a 24 V
+    supply and the motor, with a freewheeling diode across the motor, instead of the
+    driver: opened, the relay lets the fan coast, and the diode takes the armature's
+    current so that the contact's voltage stays near the supply's.
     """
     s = Component("fan_cooling")
     cooling_loop.add_circuit(s, Pump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6,
@@ -58,17 +65,28 @@ def build(**overrides):
     connect(s.input("ram_air", unit="kg/s", start=0.15), s.air.u1)
     connect(s.fan.m_flow, s.air.u2)
     connect(s.air.y, s.radiator.m_flow_air)
-    # fan drive: thermo-switch -> driver -> motor -> fan shaft
-    s.switch = Hysteresis("switch", u_low=T_OFF, u_high=T_ON, y_off=0.0, y_on=V_FAN,
-                          unit="V", u_unit="K")
-    s.driver = SignalVoltage("driver")
     s.ground = Ground("ground")
     s.motor = DCMotor("motor", **MOTOR)
-    connect(s.engine_out.T, s.switch.u)
-    connect(s.switch.y, s.driver.v)
-    connect(s.driver.p, s.motor.p)
-    connect(s.motor.n, s.driver.n, s.ground.p)
     connect(s.motor.flange, s.fan.flange)
+    if relay:
+        # thermo-switch -> relay contact between the supply and the motor
+        s.switch = Hysteresis("switch", u_low=T_OFF, u_high=T_ON, u_unit="K")
+        s.supply = ConstantVoltage("supply", V=V_FAN)
+        s.relay = Switch("relay")
+        s.flyback = Diode("flyback")  # anode at the motor's n, cathode at its p
+        connect(s.switch.y, s.relay.control)
+        connect(s.supply.p, s.relay.p)
+        connect(s.relay.n, s.motor.p, s.flyback.n)
+        connect(s.motor.n, s.flyback.p, s.supply.n, s.ground.p)
+    else:
+        # thermo-switch -> driver (0 or 24 V) -> motor
+        s.switch = Hysteresis("switch", u_low=T_OFF, u_high=T_ON, y_off=0.0, y_on=V_FAN,
+                              unit="V", u_unit="K")
+        s.driver = SignalVoltage("driver")
+        connect(s.switch.y, s.driver.v)
+        connect(s.driver.p, s.motor.p)
+        connect(s.motor.n, s.driver.n, s.ground.p)
+    connect(s.engine_out.T, s.switch.u)
     connect(s.input("heat", unit="W", start=0.0, nominal=1e4), s.heat_source.Q_flow)
     connect(s.input("pump_speed", unit="rpm", start=0.0, nominal=1e3), s.pump.n)
     cooling_loop.apply_overrides(s, overrides)
@@ -85,7 +103,8 @@ def schedule(t_end=T_END, dt=1.0):
 
 
 def run(system=None, t_end=T_END, dt=1.0, rtol=1e-7, atol=1e-7, **kw):
-    """Traffic then highway (:data:`SCHEDULE`), output every ``dt`` s."""
+    """Traffic then highway (:data:`SCHEDULE`), output every ``dt`` s; ``system`` default
+    :func:`build` ()."""
     t, inputs = schedule(t_end, dt)
     return simulate(system if system is not None else build(), t_end, t=t, inputs=inputs,
                     rtol=rtol, atol=atol, **kw)

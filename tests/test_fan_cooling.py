@@ -117,3 +117,30 @@ def test_fan_drive_energy_balance_closes_on_a_dense_grid():
     assert abs(bal["imbalance"]) < 1e-4, bal
     # starting a fan from a stiff supply costs about its kinetic energy in the armature
     assert bal["joule"] > 0.2 * bal["electric"]
+
+
+def test_a_relay_lets_the_fan_coast_and_its_diode_keeps_the_contact_voltage_low():
+    res = fan_cooling.run(system=fan_cooling.build(relay=True), t_end=400.0, dt=0.01)
+    p = res.parameters
+    t_off = [t for t, label in fan_cooling.switches(res) if label == "switch off"][0]
+    # opened, the armature's current dies within a millisecond (the freewheeling diode
+    # against the back EMF), and the contact holds the supply less the back EMF, never
+    # the i / G_off a bare inductive load would put on it
+    assert np.abs(res["relay.v"]).max() < fan_cooling.V_FAN + 1.0
+    k0 = int(np.searchsorted(res.t, t_off + 0.01))
+    t0 = res.t[k0]
+    assert abs(res["motor.emf.i"][k0]) < 1e-3
+    np.testing.assert_allclose(res["relay.v"][k0], fan_cooling.V_FAN
+                               - p["motor.emf.k"] * res["motor.rotor.w"][k0], rtol=1e-4)
+    # then the fan coasts: J dw/dt = -c w^2 - d w, c the fan's torque coefficient
+    J, d = p["motor.rotor.J"], p["motor.bearing.d"]
+    w_nom = p["fan.n_nominal"] * 2 * math.pi / 60
+    c = p["fan.P_nominal"] / w_nom ** 3
+    w0, t = res["motor.rotor.w"][k0], 3.0
+    a = d / c
+    w_exact = a / ((1 + a / w0) * math.exp(d * t / J) - 1)
+    assert np.interp(t0 + t, res.t, res["motor.rotor.w"]) == pytest.approx(w_exact, rel=1e-4)
+    # the 0 V driver brakes the fan instead: far slower 3 s after its switch-off
+    braked = fan_cooling.run(t_end=400.0, dt=0.01)
+    t_off0 = [t for t, label in fan_cooling.switches(braked) if label == "switch off"][0]
+    assert np.interp(t_off0 + 3.0, braked.t, braked["motor.rotor.w"]) < 0.05 * w_exact

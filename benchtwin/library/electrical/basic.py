@@ -142,3 +142,37 @@ class VariableConductor(OnePort):
             self.i == self.G * self.v,
             self.LossPower == self.v * self.i,
         ]
+
+
+class Switch(OnePort):
+    """Switch closed while the input ``control`` is 1, open while 0: ``i = G v`` with
+    ``G = control G_on + (1 - control) G_off``.
+
+    A relay or a transistor as a conductance between two levels (``G_on`` the
+    closed contact's, ``G_off`` the open one's leakage), so a switch opening an
+    inductive load (a motor) stays solvable: the current it can no longer carry
+    raises its voltage until some other path takes it; give that path (a
+    freewheeling :class:`~.semiconductors.Diode` across the load), or the
+    voltage spikes to ``i / G_off``.
+
+    Parameters: ``G_on`` (S, default 1e5, 10 uOhm), ``G_off`` (S, default 1e-5).
+    Input ``control`` (1, 0 open ... 1 closed; values between are a partial
+    conductance). Variables: ``v`` (V), ``i`` (A), ``LossPower`` (W).
+    """
+
+    def __init__(self, name, *, G_on=1e5, G_off=1e-5):
+        super().__init__(name)
+        self.G_on = self.parameter("G_on", G_on, unit="S", min=1e-12,
+                                   description="conductance when closed")
+        self.G_off = self.parameter("G_off", G_off, unit="S", min=0.0,
+                                    description="conductance when open")
+        self.control = self.input("control", unit="1", description="1 closed, 0 open")
+        self.LossPower = self.variable("LossPower", unit="W", nominal=1.0,
+                                       description="heat in the contact, v i")
+
+    def equations(self):
+        G = self.control * self.G_on + (1 - self.control) * self.G_off
+        return OnePort.equations(self) + [
+            self.i == G * self.v,
+            self.LossPower == self.v * self.i,
+        ]
