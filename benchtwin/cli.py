@@ -452,6 +452,18 @@ def check_report(sdae, seconds=None, units=None):
     for path, start in zip(sdae.u_paths, sdae.u_start):
         unit = next((i.unit for i in sdae.flat.inputs if i.path == path), "")
         lines.append(f"  {path} [{unit}], default {start:g}")
+    # the events as declared (the build's have the solved variables substituted in)
+    events = getattr(sdae.flat, "events", None) or sdae.events
+    if events:
+        from .components.variables import expression_text
+        lines.append("events:")
+        way = {1: "rising", -1: "falling", 0: "either way"}
+        for ev in events:
+            label = f" {ev.label!r}" if ev.label else ""
+            text = expression_text(ev.condition)
+            text = text if len(text) <= 120 else text[:117] + "..."
+            lines.append(f"  {ev.origin}{label}: {text} crosses zero "
+                         f"({way.get(ev.direction, ev.direction)})")
     if units is not None:
         lines.append("")
         lines.extend(units.describe().splitlines())

@@ -149,6 +149,15 @@ def test_graph_components_to_stdout(tmp_path):
     assert g.nodes["wall"]["class"] == "ThermalConductor"
 
 
+def test_check_lists_the_events_as_declared(tmp_path):
+    out = bt("check", "fan_cooling", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    events = out.stdout.split("\nevents:\n")[1].split("\n\n")[0].splitlines()
+    assert events == [
+        "  switch 'switch on': ((1-switch.on)*(switch.u-switch.u_high)) crosses zero (rising)",
+        "  switch 'switch off': (switch.on*(switch.u_low-switch.u)) crosses zero (rising)"]
+
+
 def test_examples_lists_every_bundled_example_with_its_first_line(tmp_path):
     from benchtwin.io.examples import bundled_examples
     out = bt("examples", cwd=tmp_path)
