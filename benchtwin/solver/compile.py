@@ -578,14 +578,8 @@ class CompiledSystem:
             if solver == "idas":
                 opts["calc_ic"] = bool(calc_ic)
                 opts.update(span_idas_options(grid, self.index_reduced))
-                # atol is in the units of the states; an algebraic unknown's is atol times
-                # its nominal value: 1e-6 W on the near-zero heat flow of a starved radiator
-                # (nominal 1e4 W) set the step size of a whole cooling ladder: 334 steps at
-                # 299 components, 134 with its tolerance scaled (the states alone need 114)
-                k = state_tolerance_scale(self.nx, self.nz, self.index_reduced)
-                opts["reltol"] = rtol * k
-                opts["abstolv"] = list(self._abstol(atol) * k)
                 del opts["abstol"]
+                opts.update(self.idas_tolerances(rtol, atol))
             f = _integrator(solver, self.span_dae, grid, opts, self._prebuilt())
             self._integrators[key] = f
         return f
@@ -613,6 +607,21 @@ class CompiledSystem:
             self._prebuilt_functions = made
             self._seconds["jacobians"] = perf_counter() - started
         return made
+
+    def idas_tolerances(self, rtol, atol):
+        """IDAS's ``reltol`` and per-unknown ``abstolv`` for ``rtol`` and ``atol`` (in the
+        states' units), as every integrator of this system takes them.
+
+        An algebraic unknown's absolute tolerance is ``atol`` times its nominal value:
+        1e-6 W on the near-zero heat flow of a starved radiator (nominal 1e4 W) set the
+        step size of a whole cooling ladder (334 steps at 299 components, 134 with its
+        tolerance scaled, the states alone needing 114), and IDAS's Newton tests the
+        algebraic unknowns against it too, so 1e-9 Pa on a pressure of 1.5e5 Pa fails
+        the corrector outright. Both are scaled so that rtol bounds the states' RMS
+        (:func:`state_tolerance_scale`).
+        """
+        k = state_tolerance_scale(self.nx, self.nz, self.index_reduced)
+        return {"reltol": rtol * k, "abstolv": list(self._abstol(atol) * k)}
 
     def _abstol(self, atol):
         """Absolute tolerances of ``[x, z]``: ``atol`` for states, ``atol`` times the nominal
