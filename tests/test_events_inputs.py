@@ -327,3 +327,27 @@ def test_adams_method_integrates_an_ode_to_its_closed_form_and_refuses_a_dae():
     assert c.nz > 0
     with pytest.raises(InputError, match="needs an ODE"):
         Simulator(c).simulate(10.0, inputs={"pump.n": 3000.0}, method="adams")
+
+
+class ResetAt(Component):
+    """``x' = 1`` from 0, reset to ``x_new`` at ``t_reset``: a time event with a reinit."""
+
+    def __init__(self, name, t_reset, x_new):
+        super().__init__(name)
+        self.t_reset = self.parameter("t_reset", t_reset, unit="s")
+        self.done = self.discrete("done", 0.0)
+        self.x = self.variable("x", start=0.0)
+        self.event((1 - self.done) * (bt.time - self.t_reset), direction=1,
+                   update={self.done: 1.0}, reinit={self.x: x_new}, label="reset")
+
+    def equations(self):
+        return [der(self.x) == 1.0]
+
+
+def test_a_time_event_due_before_t0_applies_its_reinit_too():
+    s = Component("reset_sys")
+    s.r = ResetAt("r", t_reset=1.0, x_new=10.0)
+    res = bt.simulate(s, 4.0, t0=2.0, dt=0.5)
+    # due at t0 = 2: x is reset to 10 there, then grows at 1 per second
+    np.testing.assert_allclose(res["r.x"], 10.0 + (res.t - 2.0), atol=1e-9)
+    assert [t for t, _, _ in res.events] == [2.0]

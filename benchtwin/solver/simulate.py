@@ -223,7 +223,7 @@ class Simulator:
                     raise InputError(f"x0[{path!r}] is {val!r}, not a finite number",
                                      hint="give the initial value in the state's unit")
         u_at = lambda tt: np.array([sg.at(tt) for sg in signals])  # noqa: E731
-        p, due = self._due_at_start(x, self.s.z_start, p, u_at(grid[0]), grid[0], signals)
+        x, p, due = self._due_at_start(x, self.s.z_start, p, u_at(grid[0]), grid[0], signals)
         z, report = consistent_initial(self.c, x, self.s.z_start, p, u_at(grid[0]), grid[0])
         z_solved = True  # z solves the algebraic equations at the start of the next span
         bps = set()
@@ -617,8 +617,8 @@ class Simulator:
         return 0, i, hi, xe, ze, ga
 
     def _due_at_start(self, x, z, p, u, t0, signals):
-        """Fire the time events already due at ``t0``; returns the parameters after them
-        and the events fired, ``[(t0, origin, label)]``.
+        """Fire the time events already due at ``t0``; returns the states and parameters
+        after them and the events fired, ``[(t0, origin, label)]``.
 
         A step or a table declares its discrete start for a run from t = 0; a run from
         a later ``t0`` (bench data with their own clock) would never see a switch before
@@ -639,7 +639,7 @@ class Simulator:
                 fired.append((t0, self.s.events[k].origin, self.s.events[k].label))
                 break
             else:
-                return p, fired
+                return x, p, fired
         raise SimulationError(f"the time events at t0 = {t0:g} s keep firing",
                               hint=f"check the event of {fired[-1][1]}")
 
