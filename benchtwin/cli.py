@@ -453,7 +453,7 @@ def check_report(sdae, seconds=None, units=None):
         unit = next((i.unit for i in sdae.flat.inputs if i.path == path), "")
         lines.append(f"  {path} [{unit}], default {start:g}")
     # the events as declared (the build's have the solved variables substituted in)
-    events = getattr(sdae.flat, "events", None) or sdae.events
+    events = sdae.flat.events
     if events:
         from .components.variables import expression_text
         lines.append("events:")

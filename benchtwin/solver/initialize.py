@@ -98,7 +98,7 @@ def _solve_initial(csys, x0, z_guess, p, u0, t0, tol):
     if not res < tol:
         worst = int(np.argmax(np.abs(np.array(csys.dae(x0, z0, p, u0, t0)[1]).ravel())))
         origin = s.alg_origins[worst].describe() if s.alg_origins else "?"
-        note = s.open_ports_note(origin) if hasattr(s, "open_ports_note") else ""
+        note = s.open_ports_note(origin)
         raise InitializationError(
             f"no consistent initial point: the algebraic equations keep a residual of "
             f"{res:.3g} (worst: {origin}){note}",

@@ -2,9 +2,10 @@
 
 A hydraulic network fixes pressure differences only, a circuit voltage
 differences only; without a port that sets the level (an expansion tank, a
-boundary, a ground) the system is singular, and the matching would blame some arbitrary equation. Checked
-here in domain terms: each connected network of a domain with
-``needs_reference`` must contain a reference port.
+boundary, a ground) the system is singular, and the matching would blame
+some arbitrary equation. Checked here in domain terms: each connected
+network of a domain with ``needs_reference`` must contain a reference port of
+its own kind.
 """
 
 import numpy as np

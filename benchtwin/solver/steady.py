@@ -51,7 +51,7 @@ def steady_state(csys, p, u, t=0.0, x_guess=None, z_guess=None, tol=1e-8):
         rows = np.concatenate([np.abs(ode), np.abs(alg)])
         k = int(np.nanargmax(rows)) if rows.size and not np.isnan(rows).all() else 0
         worst = f"der({s.x_paths[k]}) = {ode[k]:.3g}" if k < csys.nx else _row_name(csys, k)
-        note = s.open_ports_note(worst) if hasattr(s, "open_ports_note") else ""
+        note = s.open_ports_note(worst)
         if len(worst) > 300:  # a mixing equation prints every stream it mixes
             worst = worst[:300] + " ..."
         raise InitializationError(

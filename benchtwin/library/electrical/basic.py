@@ -2,7 +2,7 @@
 inductor and the electromotive force that couples a circuit to a rotating shaft."""
 
 from ...components import ELECTRICAL, ROTATIONAL, THERMAL, Component, der
-from .interfaces import OnePort, TwoPin
+from .interfaces import OnePort
 
 
 class Ground(Component):
@@ -86,7 +86,7 @@ class Inductor(OnePort):
         return OnePort.equations(self) + [self.L * der(self.i) == self.v]
 
 
-class EMF(TwoPin):
+class EMF(OnePort):
     """Lossless electromotive force between the pins and a shaft ``flange``.
 
     ``v = k w`` and the torque ``k i`` drives the shaft (``flange.tau = -k i``,
@@ -103,16 +103,11 @@ class EMF(TwoPin):
         self.flange = self.port("flange", ROTATIONAL, description="shaft")
         self.k = self.parameter("k", k, unit="N.m/A", min=1e-12,
                                 description="torque per current = voltage per speed")
-        self.v = self.variable("v", unit="V", nominal=10.0, description="voltage p.v - n.v")
-        self.i = self.variable("i", unit="A", description="current from p to n")
         self.w = self.variable("w", unit="rad/s", nominal=100.0, description="shaft speed")
         self.tau = self.variable("tau", unit="N.m", description="torque driving the shaft")
 
     def equations(self):
-        return [
-            self.v == self.voltage(),
-            self.p.i == self.i,
-            self.p.i + self.n.i == 0,
+        return OnePort.equations(self) + [
             self.w == self.flange.w,
             self.v == self.k * self.w,
             self.tau == self.k * self.i,
