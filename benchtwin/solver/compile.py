@@ -610,15 +610,16 @@ class CompiledSystem:
 
     def idas_tolerances(self, rtol, atol):
         """IDAS's ``reltol`` and per-unknown ``abstolv`` for ``rtol`` and ``atol`` (in the
-        states' units), as every integrator of this system takes them.
+        states' units), as the simulator's integrators take them (the discovery model's
+        span integrators still take a scalar ``abstol``).
 
         An algebraic unknown's absolute tolerance is ``atol`` times its nominal value:
         1e-6 W on the near-zero heat flow of a starved radiator (nominal 1e4 W) set the
         step size of a whole cooling ladder (334 steps at 299 components, 134 with its
-        tolerance scaled, the states alone needing 114), and IDAS's Newton tests the
-        algebraic unknowns against it too, so 1e-9 Pa on a pressure of 1.5e5 Pa fails
-        the corrector outright. Both are scaled so that rtol bounds the states' RMS
-        (:func:`state_tolerance_scale`).
+        tolerance scaled, the states alone needing 114). IDAS's Newton weighs the
+        algebraic unknowns by it too: with a scalar 1e-9 the electric-pump loop's
+        corrector failed (IDA_CONV_FAIL), with these tolerances it ran. Both are scaled so
+        that rtol bounds the states' RMS (:func:`state_tolerance_scale`).
         """
         k = state_tolerance_scale(self.nx, self.nz, self.index_reduced)
         return {"reltol": rtol * k, "abstolv": list(self._abstol(atol) * k)}

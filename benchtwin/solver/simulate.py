@@ -626,6 +626,8 @@ class Simulator:
         every past switch). Events on states (a switch on a temperature) are left to the
         start values the model was given."""
         fired = []
+        if not self.c.time_events:  # the usual case: no condition to evaluate
+            return x, p, fired
         for _ in range(10000):
             g = self._g(x, z, p, u, t0)
             due = [k for k in self.c.time_events
