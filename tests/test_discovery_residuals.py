@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from benchtwin.discovery.residuals import analyse, ljung_box, noise_model
+from benchtwin.discovery.residuals import (
+    ACCURACY_FLOOR, analyse, ljung_box, noise_floor, noise_model, resolution)
 
 
 def test_noise_level_of_a_smooth_signal_with_steps():
@@ -53,3 +54,60 @@ def test_noise_only_residual_is_adequate():
     ana = analyse(t, {"T_K": meas}, {"T_K": np.full(t.size, 300.0)},
                   {"T_K": noise_model(meas)})
     assert ana.adequate and ana.windows == []
+
+
+def _warm_up(t):
+    return 330 + 30 * (1 - np.exp(-t / 120)) + 5 * (t >= 600)
+
+
+def test_a_logger_resolution_is_found_and_bounds_the_noise():
+    t = np.arange(0.0, 1800.0)
+    logged = np.round(_warm_up(t) / 0.1) * 0.1  # a logger writing 0.1 K steps
+    assert resolution(logged) == pytest.approx(0.1)
+    floor, reason = noise_floor(logged, 1e-7)
+    # rounding to q is uniform noise of variance q^2 / 12
+    assert reason == "resolution" and floor == pytest.approx(0.1 / np.sqrt(12.0))
+    s = noise_model(logged, floor=floor)
+    assert np.all(s == floor)
+    # on a signal sweeping many steps, a model matching it exactly leaves the rounding,
+    # at the floor's level
+    swept = 340 + 5 * np.sin(t / 100)
+    rms = np.sqrt(np.mean((np.round(swept / 0.1) * 0.1 - swept) ** 2))
+    assert rms == pytest.approx(floor, rel=0.05)
+
+
+def test_smooth_or_noisy_records_have_no_resolution():
+    t = np.arange(0.0, 1800.0)
+    rng = np.random.default_rng(5)
+    assert resolution(_warm_up(t)) == 0.0
+    assert resolution(_warm_up(t) + 0.15 * rng.standard_normal(t.size)) == 0.0
+    # a noise-free record is weighted at the fits' accuracy, not at 1e-12 of its reading
+    floor, reason = noise_floor(_warm_up(t), 1e-7)
+    assert reason == "solver accuracy"
+    assert floor == pytest.approx(ACCURACY_FLOOR * 1e-7 * np.max(_warm_up(t)))
+    assert np.all(noise_model(_warm_up(t), floor=floor) == floor)
+
+
+def test_noise_above_the_floor_is_measured_as_before():
+    rng = np.random.default_rng(6)
+    t = np.arange(0.0, 1800.0)
+    y = _warm_up(t) + 0.15 * rng.standard_normal(t.size)
+    floor, _ = noise_floor(y, 1e-7)
+    assert np.array_equal(noise_model(y, floor=floor), noise_model(y))
+
+
+def test_a_floored_column_is_judged_by_its_size_only():
+    """Solver error is smooth, so never white; under the floor it must not count as a
+    discrepancy, above it it must."""
+    t = np.arange(0.0, 1800.0)
+    meas = _warm_up(t)
+    sigma = np.full(t.size, 1e-3)
+    drift = 2e-4 * np.sin(t / 200)  # an integrator's smooth error, a fifth of the floor
+    for floored, adequate in ((("T_K",), True), ((), False)):
+        ana = analyse(t, {"T_K": meas}, {"T_K": meas + drift}, {"T_K": sigma},
+                      floored=floored)
+        assert not ana.signals["T_K"].white
+        assert ana.adequate is adequate
+    off = analyse(t, {"T_K": meas}, {"T_K": meas + 10 * drift}, {"T_K": sigma},
+                  floored=("T_K",))
+    assert not off.adequate

@@ -19,7 +19,7 @@ import pytest
 
 from benchtwin.discovery import discover, discover_cli
 from benchtwin.discovery.report import prediction_table
-from benchtwin.discovery.synthetic import coastdown_data, cooling_data
+from benchtwin.discovery.synthetic import coastdown_data, cooling_data, electric_pump_data
 
 REQUIRED_KEYS = {"verdict", "added", "rms_before", "rms_after", "noise", "windows", "candidates"}
 TRUE_NOISE = {"_K": 0.15, "_rad_s": 0.2}
@@ -156,6 +156,28 @@ def test_cooling_two_hidden_effects_both_found():
     assert ua["ci95"][0] - 5 < 1200.0 < ua["ci95"][1] + 5
     for col in rep["noise"]:
         assert rep["rms_after"][col] <= 1.5 * true_noise(col, frame)
+
+
+@pytest.mark.slow
+def test_electric_pump_fouled_radiator_with_a_rounded_current():
+    """The loop whose PI regulator hides a fouled radiator from the temperature by running
+    the pump faster. IDAS's Newton failed on its nominal model (IDA_CONV_FAIL) before the
+    span integrators saw the algebraic unknowns scaled; and its motor current, logged
+    without noise to 0.1 A, weighed a million times the temperatures before it was given
+    its resolution's sigma (a sensor offset and an unnamed term were adopted)."""
+    frame = electric_pump_data(seed=31, t_end=900.0, **{"radiator.UA": 1200.0})
+    rep = discover("electric_pump", frame).report
+    assert rep["verdict"] == "explained", rep["log"]
+    assert rep["added"] == ["radiator_fouling"]
+    assert rep["noise_floor"] == {"current_A": {"sigma": pytest.approx(0.1 / np.sqrt(12.0)),
+                                                "reason": "resolution"}}
+    (ua,) = rep["effects"][0]["parameters"]
+    assert ua["ci95"][0] - 5 < 1200.0 < ua["ci95"][1] + 5
+    # the regulator held the temperatures, so the misfit was in the flow and the current
+    assert rep["rms_before"]["current_A"] > 10 * rep["noise"]["current_A"]
+    for col in ("T_engine_out_K", "T_radiator_out_K", "flow_m3_s"):
+        assert rep["rms_after"][col] <= 1.5 * true_noise(col, frame)
+    assert rep["rms_after"]["current_A"] <= 1.2 * 0.1 / np.sqrt(12.0)
 
 
 @pytest.mark.slow

@@ -202,6 +202,7 @@ class Trajectory:
         root = self._root_function() if c.nz else None
         columns = []
         z = zguess
+        z_scale = ca.DM(self._z_scale())
         for a, b, last in self._spans():
             ta = self.t[a]
             ua = ca.DM(self.u[:, a])
@@ -218,10 +219,10 @@ class Trajectory:
             F = self._integrator(np.concatenate([[0.0], tau]))
             args = {"x0": x, "p": c.span_parameters(p, ua, ua, ta, tb - ta)}
             if c.nz:
-                args["z0"] = z
+                args["z0"] = z / z_scale
             sol = F(**args)
             xf = sol["xf"]
-            zf = sol["zf"] if c.nz else ca.MX(0, len(tau))
+            zf = sol["zf"] * ca.repmat(z_scale, 1, len(tau)) if c.nz else ca.MX(0, len(tau))
             m = len(inner)
             if m:
                 ym = yfun.map(m)(xf[:, :m], zf[:, :m], ca.repmat(p, 1, m), ca.repmat(ua, 1, m),
@@ -240,8 +241,34 @@ class Trajectory:
         self._f = ca.Function("predict", ins, [Yv])
         self._fj = ca.Function("predict_jac", ins, [Yv, ca.jacobian(Yv, theta)])
 
+    def _z_scale(self):
+        """The algebraic unknowns' nominal values, by which the span integrators see them
+        scaled (at least 1e-12)."""
+        return np.maximum(np.abs(np.asarray(self.csys.info.z_nominal, dtype=float)), 1e-12)
+
+    def _scaled_dae(self):
+        """``span_dae`` in the algebraic unknowns divided by their nominal values.
+
+        IDAS takes one scalar ``abstol`` here: CasADi 3.8 does not carry ``abstolv`` over
+        to its forward-sensitivity integrators (their error weights come out zero and
+        IDACalcIC refuses them). Unscaled, that one abstol (1e-9) also weighed IDAS's
+        Newton corrections on pressures in Pa, flows in m3/s and currents in A alike, and
+        on the electric-pump loop the corrector failed (IDA_CONV_FAIL). Scaled, each
+        algebraic unknown's tolerance is abstol times its nominal value, as in the
+        simulator (:meth:`CompiledSystem.idas_tolerances`).
+        """
+        c = self.csys
+        f = c.span_dae
+        scale = ca.DM(self._z_scale())
+        sym = ca.SX.sym if f.is_a("SXFunction") else ca.MX.sym
+        t, x, zeta = sym("t"), sym("x", c.nx), sym("zeta", c.nz)
+        p, u = sym("p", f.size1_in(3)), sym("u", f.size1_in(4))
+        out = f(t, x, zeta * scale, p, u)
+        return ca.Function("span_dae_scaled", [t, x, zeta, p, u], out, ca.dyn_in(), ca.dyn_out())
+
     def _integrator(self, grid):
-        """Span integrator on normalized ``grid``; cached on the compiled system.
+        """Span integrator on normalized ``grid`` over :meth:`_scaled_dae`; cached on the
+        compiled system.
 
         Built here rather than by ``csys.integrator`` to bound the steps: a
         failing sensitivity run should fail fast and fall back.
@@ -258,7 +285,8 @@ class Trajectory:
                 opts.update(span_idas_options(grid, c.index_reduced))
                 k = state_tolerance_scale(c.nx, c.nz, c.index_reduced)
                 opts.update(reltol=self.rtol * k, abstol=self.atol * k)
-            F = ca.integrator("span", solver, c.span_dae, 0.0, list(grid[1:]), opts)
+            dae = self._scaled_dae() if c.nz else c.span_dae
+            F = ca.integrator("span", solver, dae, 0.0, list(grid[1:]), opts)
             cache[key] = F
         return F
 

@@ -2,7 +2,9 @@
 
 The JSON holds, keyed by measured column where per signal: ``verdict``,
 ``added`` (effect ids in the order adopted), ``rms_before``/``rms_after``,
-``max_before``/``max_after``, ``noise``, ``heldout_rms`` and
+``max_before``/``max_after``, ``noise`` (with ``noise_floor``: the columns
+whose noise is below what the fits resolve, and the sigma they get instead),
+``heldout_rms`` and
 ``calibration_rms`` of the final model, ``windows`` (where the nominal
 model's residual exceeds the noise), ``candidates`` (every model tried
 with its BIC and its gain over the model it extended), ``effects`` (each
@@ -33,6 +35,7 @@ def build_report(d):
         "max_before": nom.analysis.max(),
         "max_after": fin.analysis.max(),
         "noise": {c: s.noise for c, s in nom.analysis.signals.items()},
+        "noise_floor": {c: dict(f) for c, f in d.noise_floors.items()},
         "whiteness_p_before": {c: s.ljung_box_p for c, s in nom.analysis.signals.items()},
         "whiteness_p_after": {c: s.ljung_box_p for c, s in fin.analysis.signals.items()},
         "calibration_rms": _rms_on(fin, d, cal),

@@ -27,9 +27,65 @@ import numpy as np
 AT_NOISE = 1.2
 #: Ljung-Box p-value below which a residual is called coloured
 WHITE_ALPHA = 1e-3
+#: the least noise a column is credited with, per unit of the fits' rtol, relative to its
+#: largest reading: a noise-free column (a logged controller output, a synthetic
+#: record) cannot be matched closer than the integrator's accuracy, and weighted by a
+#: sigma of 1e-12 its last 1e-7 of solver error outweighed every noisy column (the
+#: electric-pump loop's noise-free current made the workflow adopt a sensor offset
+#: and an unnamed term that were not there)
+ACCURACY_FLOOR = 100.0
 
 
-def noise_model(y, block=None):
+def resolution(y):
+    """The step of a quantized record (its logger's resolution), or 0.0.
+
+    A record is taken as quantized when at least a fifth of its successive samples
+    repeat exactly and nine tenths of the other differences are whole multiples of the
+    smallest one (a bench logger writing 0.1 K steps, a CSV rounded to 2 decimals).
+
+    >>> resolution(np.round(np.linspace(300.0, 301.0, 400), 2))
+    0.01
+    >>> resolution(np.linspace(300.0, 301.0, 400))
+    0.0
+    """
+    y = np.asarray(y, dtype=float)
+    y = y[np.isfinite(y)]
+    if len(y) < 20:
+        return 0.0
+    d = np.abs(np.diff(y))
+    tiny = 1e-12 * max(np.max(np.abs(y)), 1.0)
+    moved = d[d > tiny]
+    if len(moved) < 5 or np.mean(d <= tiny) < 0.2:
+        return 0.0
+    q = float(np.min(moved))
+    steps = moved / q
+    if np.mean(np.abs(steps - np.round(steps)) < 1e-3) < 0.9:
+        return 0.0
+    return float(np.round(q, 8 - int(np.floor(np.log10(q)))))  # 0.00999999999999 -> 0.01
+
+
+def noise_floor(y, rtol):
+    """The least standard deviation ``noise_model`` gives ``y``, and why.
+
+    The larger of the record's quantization noise (``resolution / sqrt(12)``) and the
+    fits' accuracy (:data:`ACCURACY_FLOOR` ``* rtol *`` the largest reading).
+
+    Returns
+    -------
+    (float, str)
+        The floor, in the column's units, and ``"resolution"`` or ``"solver accuracy"``.
+    """
+    y = np.asarray(y, dtype=float)
+    finite = y[np.isfinite(y)]
+    scale = float(np.max(np.abs(finite))) if len(finite) else 1.0
+    accuracy = ACCURACY_FLOOR * float(rtol) * max(scale, 1e-300)
+    quantum = resolution(finite) / math.sqrt(12.0)
+    if quantum > accuracy:
+        return quantum, "resolution"
+    return accuracy, "solver accuracy"
+
+
+def noise_model(y, block=None, floor=None):
     """Noise standard deviation per sample of ``y``, estimated from the data alone.
 
     Parameters
@@ -38,6 +94,9 @@ def noise_model(y, block=None):
         Samples of one signal.
     block : int, optional
         Samples per block for the local spread (default ``max(30, n / 30)``).
+    floor : float, optional
+        The least sigma returned, in ``y``'s units (see :func:`noise_floor`; default
+        ``1e-12`` of the largest reading).
 
     Returns
     -------
@@ -55,8 +114,10 @@ def noise_model(y, block=None):
     """
     y = np.asarray(y, dtype=float)
     n = len(y)
+    if floor is None:
+        floor = 1e-12 * max(np.max(np.abs(y)), 1.0) if n else 1e-12
     if n < 8:
-        return np.full(n, max(np.std(y), 1e-12))
+        return np.full(n, max(np.std(y), floor, 1e-12))
     d2 = y[2:] - 2 * y[1:-1] + y[:-2]
     block = block or max(30, n // 30)
     centres, var = [], []
@@ -68,8 +129,7 @@ def noise_model(y, block=None):
         var.append((1.4826 * mad) ** 2 / 6.0)
         centres.append(np.mean(y[a + 1:a + 1 + len(seg)] ** 2))
     var, centres = np.array(var), np.array(centres)
-    floor = 1e-12 * max(np.max(np.abs(y)), 1.0)
-    if len(var) == 0:
+    if len(var) == 0 or not np.max(var) > 0:  # too short, or every block's spread is 0
         return np.full(n, floor)
     # var = a2 + b2 * y^2 with a2, b2 >= 0, fitted in relative terms (a quiet block
     # counts as much as a noisy one): least squares reweighted by the fitted variance,
@@ -77,7 +137,7 @@ def noise_model(y, block=None):
     X = np.column_stack([np.ones_like(centres), centres])
     coef = np.array([np.median(var), 0.0])
     for it in range(6):
-        fitted = np.maximum(X @ coef, 1e-300)
+        fitted = np.maximum(X @ coef, 1e-12 * np.max(var))  # weights stay finite
         # blocks in a fast transient carry signal curvature too: leave out the ones far
         # above the fit (a block of 30 samples scatters by about 50 %, so 3.5 times is a
         # transient, not noise; a tighter cut would bias the estimate low)
@@ -154,6 +214,8 @@ class SignalResidual:
     noise: float
     ljung_box_p: float
     bias: float
+    #: the column's sigma is its floor (:func:`noise_floor`), not noise measured in it
+    floored: bool = False
 
     @property
     def white(self):
@@ -165,7 +227,9 @@ class SignalResidual:
 
     @property
     def adequate(self):
-        return self.white and self.at_noise
+        # below a floor the residual is the solver's error or the logger's rounding,
+        # which need not be white: only its size can be asked
+        return self.at_noise if self.floored else self.white and self.at_noise
 
 
 @dataclass
@@ -189,7 +253,7 @@ class Analysis:
         return {c: s.max for c, s in self.signals.items()}
 
 
-def analyse(t, measured, predicted, sigma, inputs=None, mask=None, width=None):
+def analyse(t, measured, predicted, sigma, inputs=None, mask=None, width=None, floored=()):
     """Compare predictions with measurements.
 
     Parameters
@@ -204,6 +268,9 @@ def analyse(t, measured, predicted, sigma, inputs=None, mask=None, width=None):
         Samples to analyse (default all).
     width : int, optional
         Samples in the moving mean that finds windows (default ``max(10, n / 60)``).
+    floored : collection of str
+        Columns whose sigma is their floor (:func:`noise_floor`): adequate when their
+        residual is at that level, white or not.
 
     Returns
     -------
@@ -219,7 +286,8 @@ def analyse(t, measured, predicted, sigma, inputs=None, mask=None, width=None):
         em = e[mask]
         q, p = ljung_box(em / s[mask])
         signals[c] = SignalResidual(c, float(np.sqrt(np.mean(em ** 2))), float(np.max(np.abs(em))),
-                                    rms_noise(s[mask]), float(p), float(np.mean(em)))
+                                    rms_noise(s[mask]), float(p), float(np.mean(em)),
+                                    c in floored)
         for a, b in _windows(e / s, width):
             windows.append({"signal": c, "start_s": float(t[a]), "end_s": float(t[b]),
                             "peak_residual": float(e[a:b + 1][np.argmax(np.abs(e[a:b + 1]))]),

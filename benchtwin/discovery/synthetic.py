@@ -50,21 +50,69 @@ def cooling_data(seed=0, t_end=1800.0, step=1.0, noise=True, **build_kwargs):
     -------
     pandas.DataFrame with the benchmark's columns
     """
-    import pandas as pd
     from ..examples import cooling_loop as cl
-    ref = cl.reference()
-    t = np.arange(0.0, t_end + 0.5 * step, step)
-    frame = pd.DataFrame({"time_s": t})
-    stretch = float(ref.time_s.iloc[-1]) / t_end
-    for col in ("heat_W", "pump_speed_rpm", "air_mass_flow_kg_s"):
-        k = np.searchsorted(ref.time_s.to_numpy(), t * stretch + 1e-9, side="right") - 1
-        frame[col] = ref[col].to_numpy()[np.clip(k, 0, len(ref) - 1)]
+    frame = _benchmark_inputs(t_end, step, ("heat_W", "pump_speed_rpm", "air_mass_flow_kg_s"))
     res = cl.run(frame, system=cl.build(**build_kwargs), rtol=1e-8, atol=1e-8)
     table = cl.table(res)
     for col in cl.COLUMNS[4:]:
         frame[col] = np.asarray(table[col], dtype=float)
     if noise:
         frame = add_noise(frame, cl.COLUMNS[4:], seed)
+    return frame
+
+
+def _benchmark_inputs(t_end, step, columns):
+    """The reference benchmark's input columns, its load steps at a third and two thirds of
+    ``t_end``, sampled every ``step`` s (a DataFrame with ``time_s``)."""
+    import pandas as pd
+    from ..examples import cooling_loop as cl
+    ref = cl.reference()
+    t = np.arange(0.0, t_end + 0.5 * step, step)
+    frame = pd.DataFrame({"time_s": t})
+    stretch = float(ref.time_s.iloc[-1]) / t_end
+    k = np.clip(np.searchsorted(ref.time_s.to_numpy(), t * stretch + 1e-9, side="right") - 1,
+                0, len(ref) - 1)
+    for col in columns:
+        frame[col] = ref[col].to_numpy()[k]
+    return frame
+
+
+#: the measured columns of :func:`electric_pump_data`
+ELECTRIC_PUMP_COLUMNS = ["T_engine_out_K", "T_radiator_out_K", "flow_m3_s", "current_A"]
+
+
+def electric_pump_data(seed=0, t_end=1800.0, step=1.0, noise=True, current_resolution=0.1,
+                       T_set=363.0, **build_kwargs):
+    """The electric-pump loop (``electric_pump.build(**build_kwargs)``) on the benchmark's
+    heat and air-flow steps, measured.
+
+    Temperatures and flow carry the sensor noise of :data:`SENSOR_NOISE`; the motor
+    current is logged as a driver reports it, without noise and rounded to
+    ``current_resolution`` A (0 keeps every digit). The setpoint is a column too
+    (``T_set_K``), as the regulator's input.
+
+    Returns
+    -------
+    pandas.DataFrame: ``time_s, heat_W, air_mass_flow_kg_s, T_set_K`` and
+    :data:`ELECTRIC_PUMP_COLUMNS`
+    """
+    from .. import Table, simulate
+    from ..examples import electric_pump as ep
+    frame = _benchmark_inputs(t_end, step, ("heat_W", "air_mass_flow_kg_s"))
+    t = frame.time_s.to_numpy()
+    frame["T_set_K"] = float(T_set)
+    inputs = {"heat": Table(t, frame.heat_W.to_numpy(), "zoh"),
+              "air_mass_flow": Table(t, frame.air_mass_flow_kg_s.to_numpy(), "zoh"),
+              "T_set": float(T_set)}
+    res = simulate(ep.build(T_set=T_set, **build_kwargs), t[-1], t=t, inputs=inputs,
+                   rtol=1e-8, atol=1e-8)
+    table = ep.table(res)
+    for col in ELECTRIC_PUMP_COLUMNS:
+        frame[col] = np.asarray(table[col], dtype=float)
+    if current_resolution:
+        frame["current_A"] = np.round(frame.current_A / current_resolution) * current_resolution
+    if noise:
+        frame = add_noise(frame, ELECTRIC_PUMP_COLUMNS[:3], seed)
     return frame
 
 

@@ -39,7 +39,10 @@ def engine_coastdown_profile(module):
             "effects": ["coulomb_friction", "stribeck_friction", "windage"]}
 
 
-PROFILES = {"cooling_loop": cooling_loop_profile, "engine_coastdown": engine_coastdown_profile}
+#: the electric-pump loop is the benchmark's circuit around another pump: the same
+#: uncertain block and the same cooling effects (pump wear attaches to its ShaftPump)
+PROFILES = {"cooling_loop": cooling_loop_profile, "electric_pump": cooling_loop_profile,
+            "engine_coastdown": engine_coastdown_profile}
 
 
 def profile_for(name, module):

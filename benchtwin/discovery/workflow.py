@@ -27,7 +27,7 @@ from .calibrate import calibrate
 from .catalogue import catalogue
 from .effects.base import column_kind
 from .model import Trajectory
-from .residuals import analyse, noise_model
+from .residuals import analyse, noise_floor, noise_model
 
 #: BIC decrease an effect must bring over the current model to be adopted
 MIN_GAIN = 10.0
@@ -76,6 +76,9 @@ class Discovery:
     candidates: list = field(default_factory=list)   # Trial, every one tried
     unnamed: list = field(default_factory=list)      # regression results
     abstained: list = field(default_factory=list)
+    #: column -> {"sigma", "reason"} of the columns whose noise is below what the
+    #: fits can resolve, weighted by that floor instead (see ``residuals.noise_floor``)
+    noise_floors: dict = field(default_factory=dict)
     verdict: str = "no_discrepancy"
     seconds: float = 0.0
     log: list = field(default_factory=list)
@@ -112,7 +115,12 @@ class Workflow:
         self.min_gain, self.margin = min_gain, margin
         self.regression = regression
         self.verbose = verbose
-        self.sigma = {c: noise_model(v) for c, v in measurement.outputs.items()}
+        self.sigma, self.noise_floors = {}, {}
+        for c, v in measurement.outputs.items():
+            floor, reason = noise_floor(v, rtol)
+            self.sigma[c] = noise_model(v, floor=floor)
+            if np.all(self.sigma[c] <= floor * (1.0 + 1e-9)):
+                self.noise_floors[c] = {"sigma": floor, "reason": reason}
         self.cal_mask = holdout_mask(measurement.t, holdout)
         self.log = []
         self.fd_effects = set()
@@ -159,7 +167,8 @@ class Workflow:
             traj.jacobian_method = "finite differences (sensitivities failed)"
         fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask)
         pred = fit.prediction
-        ana = analyse(self.meas.t, self.meas.outputs, pred.y, self.sigma, self.meas.inputs)
+        ana = analyse(self.meas.t, self.meas.outputs, pred.y, self.sigma, self.meas.inputs,
+                      floored=self.noise_floors)
         held = ~self.cal_mask
         heldout = {c: float(np.sqrt(np.mean((pred.y[c] - v)[held] ** 2))) if held.any() else None
                    for c, v in self.meas.outputs.items()}
@@ -199,10 +208,14 @@ class Workflow:
         subject = self.subject
         if getattr(subject, "unused", None):
             self.say(f"columns not used (matched to nothing): {', '.join(subject.unused)}")
+        for c, f in self.noise_floors.items():
+            self.say(f"column {c} shows no noise above its {f['reason']}: weighted with "
+                     f"sigma {f['sigma']:.3g} (a noise-free column is matched no closer "
+                     f"than the fits can compute it)")
         self.say(f"calibrating the nominal model of {subject.name}")
         nominal = self.trial("nominal", self.variant(()))
         out = Discovery(subject, self.meas, self.sigma, self.cal_mask, nominal, nominal,
-                        log=self.log)
+                        log=self.log, noise_floors=dict(self.noise_floors))
         current = nominal
         options = catalogue(subject)
         adopted = []
