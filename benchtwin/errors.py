@@ -15,7 +15,7 @@ class BenchtwinError(Exception):
 
     def __init__(self, message, *, hint=None, **details):
         self.details = details
-        self.hint = hint
+        self.message, self.hint = message, hint
         text = f"[{self.code}] {message}"
         if hint:
             text += f"\n  fix: {hint}"

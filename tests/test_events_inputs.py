@@ -5,7 +5,7 @@ import pytest
 
 import benchtwin as bt
 from benchtwin import Component, der
-from benchtwin.errors import InputError
+from benchtwin.errors import InputError, SimulationError
 from benchtwin.library.thermal import FixedTemperature, HeatCapacitor, PrescribedHeatFlow, ThermalConductor
 from models import FiniteEscape
 
@@ -351,3 +351,80 @@ def test_a_time_event_due_before_t0_applies_its_reinit_too():
     # due at t0 = 2: x is reset to 10 there, then grows at 1 per second
     np.testing.assert_allclose(res["r.x"], 10.0 + (res.t - 2.0), atol=1e-9)
     assert [t for t, _, _ in res.events] == [2.0]
+
+
+def _cascade(second_branch):
+    """An RC charge whose voltage closes a relay (``h1``, at 5 V: t = RC ln 2) onto a
+    branch built by ``second_branch(s)``, which adds the relay ``h1``."""
+    from benchtwin import connect
+    from benchtwin.library.electrical import (Capacitor, ConstantVoltage, Ground, Resistor,
+                                              VoltageSensor)
+    s = Component("cascade")
+    s.g = Ground("g")
+    s.src = ConstantVoltage("src", V=10.0)
+    s.rc_r = Resistor("rc_r", R=1.0)
+    s.c = Capacitor("c", C=1.0)
+    connect(s.src.p, s.rc_r.p)
+    connect(s.rc_r.n, s.c.p)
+    connect(s.c.n, s.src.n, s.g.p)
+    s.vs = VoltageSensor("vs")
+    connect(s.vs.p, s.c.p)
+    connect(s.vs.n, s.g.p)
+    second_branch(s)
+    connect(s.vs.v, s.h1.u)
+    return s
+
+
+def _diode_branch(s):
+    from benchtwin import connect
+    from benchtwin.library.control import Hysteresis
+    from benchtwin.library.electrical import CurrentSensor, Diode, Resistor, Switch
+    s.h1 = Hysteresis("h1", u_low=1.0, u_high=5.0, u_unit="V")
+    s.sw, s.d, s.load, s.cs = Switch("sw"), Diode("d"), Resistor("load", R=1.0), CurrentSensor("cs")
+    connect(s.h1.y, s.sw.control)
+    connect(s.src.p, s.sw.p)
+    connect(s.sw.n, s.cs.p)
+    connect(s.cs.n, s.d.p)
+    connect(s.d.n, s.load.p)
+    connect(s.load.n, s.g.p)
+    # a second relay on the branch's current, which jumps from 0 to 9.3 A when h1 closes
+    s.h2 = Hysteresis("h2", u_low=1.0, u_high=4.0, u_unit="A")
+    connect(s.cs.i, s.h2.u)
+
+
+def test_an_event_whose_update_makes_an_algebraic_jump_fires_the_event_it_arms():
+    """The algebraic unknowns are solved after each update: before, the conditions of the
+    events due at the same instant were tested on the values from before the jump, and
+    IDAS's consistency pass, started from them, failed (IDA_CONV_FAIL)."""
+    res = bt.simulate(_cascade(_diode_branch), 2.0, t=[0.0, 0.5, 1.0, 1.5, 2.0])
+    (t1, who1, _), (t2, who2, _) = res.events
+    assert (who1, who2) == ("h1", "h2")
+    assert t1 == t2 == pytest.approx(np.log(2.0), abs=1e-7)
+    i = res["cs.i"]
+    assert np.all(i[:2] < 1e-3) and np.all(res["h2.y"][2:] == 1.0)
+    # the closed branch's voltages add up to the source's, right from the event
+    kvl = i * 1.0 + i / 1e5 + res["d.v"]
+    assert kvl[2:] == pytest.approx(10.0, rel=1e-9)
+    assert i[2] == pytest.approx(9.33, abs=0.01)
+
+
+def _breaker_branch(s):
+    from benchtwin import connect
+    from benchtwin.library.control import Hysteresis
+    from benchtwin.library.electrical import Inductor, Resistor, Switch
+    s.h1 = Hysteresis("h1", u_low=1.0, u_high=5.0, y_on=0.0, y_off=1.0, u_unit="V")
+    s.sw, s.l, s.load = Switch("sw", G_off=0.0), Inductor("l", L=1e-3), Resistor("load", R=1.0)
+    connect(s.h1.y, s.sw.control)
+    connect(s.src.p, s.sw.p)
+    connect(s.sw.n, s.l.p)
+    connect(s.l.n, s.load.p)
+    connect(s.load.n, s.g.p)
+
+
+def test_an_update_with_no_consistent_point_names_the_event_and_the_equation():
+    """An ideal breaker opened on an inductor's current: no algebraic point exists."""
+    with pytest.raises(SimulationError) as err:
+        bt.simulate(_cascade(_breaker_branch), 2.0, t=[0.0, 1.0, 2.0])
+    text = str(err.value)
+    assert "after the event 'switch on' of h1 at t = 0.693147 s" in text
+    assert "sw:" in text and "inductance" in text

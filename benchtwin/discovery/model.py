@@ -202,7 +202,7 @@ class Trajectory:
         root = self._root_function() if c.nz else None
         columns = []
         z = zguess
-        z_scale = ca.DM(self._z_scale())
+        z_scale = ca.DM(self.csys.z_scale())
         for a, b, last in self._spans():
             ta = self.t[a]
             ua = ca.DM(self.u[:, a])
@@ -241,11 +241,6 @@ class Trajectory:
         self._f = ca.Function("predict", ins, [Yv])
         self._fj = ca.Function("predict_jac", ins, [Yv, ca.jacobian(Yv, theta)])
 
-    def _z_scale(self):
-        """The algebraic unknowns' nominal values, by which the span integrators see them
-        scaled (at least 1e-12)."""
-        return np.maximum(np.abs(np.asarray(self.csys.info.z_nominal, dtype=float)), 1e-12)
-
     def _scaled_dae(self):
         """``span_dae`` in the algebraic unknowns divided by their nominal values.
 
@@ -259,7 +254,7 @@ class Trajectory:
         """
         c = self.csys
         f = c.span_dae
-        scale = ca.DM(self._z_scale())
+        scale = ca.DM(self.csys.z_scale())
         sym = ca.SX.sym if f.is_a("SXFunction") else ca.MX.sym
         t, x, zeta = sym("t"), sym("x", c.nx), sym("zeta", c.nz)
         p, u = sym("p", f.size1_in(3)), sym("u", f.size1_in(4))

@@ -611,7 +611,9 @@ class CompiledSystem:
     def idas_tolerances(self, rtol, atol):
         """IDAS's ``reltol`` and per-unknown ``abstolv`` for ``rtol`` and ``atol`` (in the
         states' units), as the simulator's integrators take them (the discovery model's
-        span integrators still take a scalar ``abstol``).
+        span integrators take a scalar ``abstol`` on algebraic unknowns scaled by the same
+        nominals instead: CasADi does not carry ``abstolv`` over to the forward-sensitivity
+        integrators they need).
 
         An algebraic unknown's absolute tolerance is ``atol`` times its nominal value:
         1e-6 W on the near-zero heat flow of a starved radiator (nominal 1e4 W) set the
@@ -624,12 +626,17 @@ class CompiledSystem:
         k = state_tolerance_scale(self.nx, self.nz, self.index_reduced)
         return {"reltol": rtol * k, "abstolv": list(self._abstol(atol) * k)}
 
+    def z_scale(self):
+        """The algebraic unknowns' nominal magnitudes (their units), 1.0 where a nominal is
+        zero or not finite: what their absolute tolerances are relative to."""
+        nominal = np.abs(np.asarray(self.info.z_nominal, dtype=float))
+        nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
+        return nominal
+
     def _abstol(self, atol):
         """Absolute tolerances of ``[x, z]``: ``atol`` for states, ``atol`` times the nominal
         value for algebraic unknowns."""
-        nominal = np.abs(np.asarray(self.info.z_nominal, dtype=float))
-        nominal[~(nominal > 0) | ~np.isfinite(nominal)] = 1.0
-        return np.concatenate([np.full(self.nx, float(atol)), float(atol) * nominal])
+        return np.concatenate([np.full(self.nx, float(atol)), float(atol) * self.z_scale()])
 
 
 #: IDAS's local error test on the states only (``suppress_algebraic``), as OpenModelica's

@@ -15,7 +15,8 @@ import casadi as ca
 import numpy as np
 
 from ..components.variables import time as time_symbol
-from ..errors import BoundWarning, InputError, RebuildWarning, SimulationError, wrong_kind
+from ..errors import (BoundWarning, InitializationError, InputError, RebuildWarning,
+                      SimulationError, wrong_kind)
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import check_times, make_signals
@@ -309,8 +310,14 @@ class Simulator:
                     fired.append(ev_index)
                     events.append((te, self.s.events[ev_index].origin,
                                    self.s.events[ev_index].label))
+                    if self.c.nz:
+                        # the algebraics jump with the update: other conditions are
+                        # tested on them, and IDAS's own consistency pass, started from
+                        # the values before the jump, failed on a diode switched from 0
+                        # to 9 A (IDA_CONV_FAIL)
+                        ze = self._after_event(xe, ze, p, te, u_at(te), events[-1])
                     ev_index = self._simultaneous(fired, g_before, xe, ze, p, te, u_at(te))
-                z, z_solved = ze, False
+                z, z_solved = ze, bool(self.c.nz)
                 ta = te
                 if len(events) > 10000:
                     raise SimulationError("more than 10000 events: the model chatters",
@@ -656,6 +663,18 @@ class Simulator:
         again = [k for k in np.flatnonzero(_crossing(g_before, g_now, self._directions))
                  if k not in fired]
         return int(again[0]) if again else None
+
+    def _after_event(self, x, z, p, t, u, event):
+        """The algebraic unknowns consistent with ``x`` and ``p`` just after ``event``."""
+        try:
+            return consistent_initial(self.c, x, z, p, u, t)[0]
+        except InitializationError as exc:
+            raise SimulationError(
+                f"after the event {event[2]!r} of {event[1]} at t = {t:.6g} s, "
+                f"{exc.message}",
+                hint="check the event's update (a switch to 0 conductance in series with an "
+                     "inductance has no solution) and the parameters of the component "
+                     "named") from None
 
     def _apply_event(self, i, x, z, p, t, signals):
         pk, xk, f = self.c.event_updates[i]

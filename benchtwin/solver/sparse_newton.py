@@ -22,6 +22,8 @@ ACCEPT_RESIDUAL = 1e-9
 #: of a 10,000-component network: 2e-9 Pa, 7e-12 scaled), far below any integrator
 #: tolerance; a Newton that fails stops orders above it (12 Pa, 1e-3 scaled)
 ACCEPT_SCALED_RESIDUAL = 1e-10
+#: scaled residual of a start taken as solved without a step: a hundredth of acceptance
+ALREADY_SOLVED = 1e-2 * ACCEPT_SCALED_RESIDUAL
 
 
 class SparseNewton:
@@ -35,6 +37,8 @@ class SparseNewton:
         sp = jacF.sparsity_out(jacF.index_out("jac_alg_z"))
         self.shape = (sp.size1(), sp.size2())
         self.colind, self.row = np.array(sp.colind()), np.array(sp.row())
+        self._entry_scale = self.scale[np.repeat(np.arange(self.shape[1]),
+                                                 np.diff(self.colind))]
 
     def _call(self, f, output, x, z, p_span):
         args = {"t": np.zeros(1), "x": x, "z": z, "p": p_span, "u": np.zeros(0)}
@@ -73,11 +77,19 @@ class SparseNewton:
             if norm <= abstol:
                 break
             data = self._call(self.jacF, "jac_alg_z", x, z, p_span).ravel(order="F")
-            jac = csc_matrix((data, self.row, self.colind), shape=self.shape)
             if row_scale is None:
-                size = abs(jac).multiply(self.scale[None, :]).max(axis=1).toarray().ravel()
+                # each row's largest |entry| times its unknown's nominal (numpy on the CSC
+                # arrays: scipy's sparse abs, multiply and max took 0.8 ms on 7 unknowns)
+                size = np.zeros(self.shape[0])
+                np.maximum.at(size, self.row, np.abs(data) * self._entry_scale)
                 row_scale = 1.0 / np.where(size > 0, size, 1.0)
                 merit = np.linalg.norm(row_scale * r)
+                if norm < accept and np.max(np.abs(row_scale * r)) <= ALREADY_SOLVED:
+                    # a start already at rounding (the algebraics after an event that
+                    # moved none of them): no step can lower it, and the line search
+                    # tried 17 before giving up (fan_cooling: 6 residual calls a solve)
+                    return result(z, r, norm)
+            jac = csc_matrix((data, self.row, self.colind), shape=self.shape)
             try:
                 lu = splu(jac)
             except RuntimeError:  # singular at this point
