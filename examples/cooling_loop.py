@@ -24,11 +24,16 @@ from benchtwin.components import set_parameters
 from benchtwin.errors import DataFileError
 from benchtwin.io.reference import read_reference, shared_dir
 from benchtwin.library.thermal import PrescribedHeatFlow
-from benchtwin.library.thermofluid import (Ambient, EngineJacket, ExpansionTank, Medium, Pipe,
-                                           Pump, Radiator, Thermostat)
+from benchtwin.library.thermofluid import (WATER_MOLE_FRACTION_50_50, Ambient, EngineJacket,
+                                           ExpansionTank, Medium, Pipe, Pump, Radiator,
+                                           Thermostat)
 
 #: coolant of the benchmark: 50/50 water-glycol, constant properties
 COOLANT = Medium("benchmark water-glycol", rho=1050.0, cp=3500.0)
+#: the same coolant with 50/50 water-glycol's boiling line: every volume gets a
+#: ``boiling_margin`` (K), and a run where the coolant would boil warns
+BOILING_COOLANT = COOLANT.replace(name="benchmark water-glycol, boiling line",
+                                  water_mole_fraction=WATER_MOLE_FRACTION_50_50)
 T0 = 298.15  # K, initial temperature of everything and the air temperature
 COLUMNS = ["time_s", "heat_W", "pump_speed_rpm", "air_mass_flow_kg_s", "T_engine_out_K",
            "T_radiator_out_K", "T_pump_in_K", "flow_m3_s"]
@@ -36,7 +41,7 @@ INPUTS = {"heat": "heat_W", "pump_speed": "pump_speed_rpm",
           "air_mass_flow": "air_mass_flow_kg_s"}
 
 
-def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
+def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, medium=COOLANT, **overrides):
     """The benchmark circuit; top-level inputs ``heat`` (W), ``pump_speed`` (rpm),
     ``air_mass_flow`` (kg/s).
 
@@ -47,11 +52,15 @@ def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
         bypass ``port_c``); the benchmark has none.
     hose_heat_loss : bool
         Connect the hot hose and return hose to ``ambient`` through ``UA_hose`` (W/K).
+    medium : Medium
+        The coolant (:data:`BOILING_COOLANT`: the same with a boiling line, so every
+        volume has a ``boiling_margin``).
     **overrides : parameter values by path, ``"radiator.UA"`` or ``radiator__UA``.
     """
     s = Component("cooling_loop")
-    add_circuit(s, Pump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6, medium=COOLANT),
-                thermostat=thermostat, hose_heat_loss=hose_heat_loss, UA_hose=UA_hose)
+    add_circuit(s, Pump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6, medium=medium),
+                thermostat=thermostat, hose_heat_loss=hose_heat_loss, UA_hose=UA_hose,
+                medium=medium)
     # top-level input signals
     connect(s.input("heat", unit="W", start=0.0, nominal=1e4), s.heat_source.Q_flow)
     connect(s.input("pump_speed", unit="rpm", start=0.0, nominal=1e3), s.pump.n)
@@ -60,13 +69,14 @@ def build(thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
     return s
 
 
-def add_circuit(s, pump, thermostat=False, hose_heat_loss=False, UA_hose=5.0):
+def add_circuit(s, pump, thermostat=False, hose_heat_loss=False, UA_hose=5.0, medium=COOLANT):
     """Put the benchmark's circuit around ``pump`` into ``s`` (a Component): tank,
     jacket, hoses, radiator, bypass, the jacket's heat source (input ``Q_flow``)
     and the ambient (air at T0). Left to the caller: what drives the pump and
-    ``radiator.m_flow_air``. Options as :func:`build`.
+    ``radiator.m_flow_air``. Options as :func:`build`; ``medium`` fills every part
+    but the pump, which the caller made (:data:`BOILING_COOLANT` adds boiling margins).
     """
-    md = COOLANT
+    md = medium
     s.tank = ExpansionTank("tank", p=1.5e5)
     s.pump = pump
     s.jacket = EngineJacket("jacket", V=3e-3, K=1e10, UA=1500.0, C_block=18400.0,

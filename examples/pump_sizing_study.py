@@ -18,9 +18,17 @@ the hotter the conditions; past the boundary (much heat, little air, hot
 ambient, a fouled radiator) the driver sits at 24 V and the engine runs
 above the setpoint, in the worst corner past the 383 K limit. At 24 V the
 pump turns at one speed whatever the temperatures (constant coolant
-properties), so every saturated case draws the same power. ``main()`` prints
-the share of cases the drive holds, those past the limit and the worst case,
-and asserts both sides of the boundary.
+properties), so every saturated case draws the same power.
+
+The coolant carries 50/50 water-glycol's boiling line, so each case also
+reports its least boiling margin (``boiling_margin_K``: the boiling
+temperature at a volume's lower port pressure minus its temperature, over
+every volume and the whole run). The pump lifts the jacket above the tank's
+1.5 bar, so the coolant boils first where the pressure is lowest: in the
+worst corner the return hose, not the hotter jacket, passes its boiling point,
+and that case also warns (``BoundWarning``). ``main()`` prints the share of
+cases the drive holds, those past the limit, those that boil and the worst
+case, and asserts both sides of the boundary.
 """
 
 import numpy as np
@@ -37,8 +45,7 @@ T_SET, V_MAX = electric_pump.T_SET, electric_pump.V_MAX
 #: the service envelope: (low, high) per case column, parameters by path, inputs by name
 ENVELOPE = {"heat": (20e3, 60e3), "air_mass_flow": (0.8, 1.6),
             "ambient.T": (288.15, 313.15), "radiator.UA": (1200.0, 1800.0)}
-#: K: the engine-out limit of the qualification (110 degC; the model has no boiling, so
-#: a case far above it says only that the drive is far short)
+#: K: the engine-out limit of the qualification (110 degC)
 T_LIMIT = 383.15
 CASES = 48
 T_END = 1800.0  # s: every case settles well before
@@ -56,13 +63,22 @@ def pump_speed(res):
     return float(res["motor.rotor.w"][-1] * 60.0 / (2.0 * np.pi))
 
 
+def boiling_margin(res):
+    """The least boiling margin over the run and every coolant volume (K): the coolant's
+    boiling temperature at the volume's lower port pressure minus its temperature.
+    Below 0 the coolant boils somewhere, which the liquid model does not resolve."""
+    return float(min(np.min(res[p]) for p in res.paths if p.endswith(".boiling_margin")))
+
+
 METRICS = {"T_engine_out_K": "engine_out.T", "voltage_V": "driver.v",
-           "electric_power_W": electric_power, "pump_speed_rpm": pump_speed}
+           "electric_power_W": electric_power, "pump_speed_rpm": pump_speed,
+           "boiling_margin_K": boiling_margin}
 
 
 def build(**overrides):
-    """The electric-pump loop (see :func:`electric_pump.build`)."""
-    return electric_pump.build(**overrides)
+    """The electric-pump loop (see :func:`electric_pump.build`), its coolant with 50/50
+    water-glycol's boiling line (``cooling_loop.BOILING_COOLANT``)."""
+    return electric_pump.build(medium=electric_pump.cooling_loop.BOILING_COOLANT, **overrides)
 
 
 def cases(n=CASES, seed=1):
@@ -132,8 +148,12 @@ def main():
     assert np.all(short["T_engine_out_K"] > T_SET), short["T_engine_out_K"]
     worst = results.loc[results["T_engine_out_K"].idxmax()]
     over = int((results["T_engine_out_K"] > T_LIMIT).sum())
+    boiling = int((results["boiling_margin_K"] < 0).sum())
+    # the coolant boils only where the drive has run out of voltage
+    assert not np.any(held["boiling_margin_K"] < 0), held["boiling_margin_K"]
     print(f"the drive holds {T_SET} K in {len(held)} of {len(results)} service cases, "
-          f"{over} run past the {T_LIMIT} K limit; "
+          f"{over} run past the {T_LIMIT} K limit, {boiling} boil somewhere "
+          f"(least margin {results['boiling_margin_K'].min():.1f} K); "
           f"worst: {worst['T_engine_out_K']:.1f} K at {worst['heat'] / 1e3:.0f} kW, "
           f"{worst['air_mass_flow']:.2f} kg/s of air at {worst['ambient.T']:.0f} K, "
           f"UA {worst['radiator.UA']:.0f} W/K; plot in pump_sizing_study.png")

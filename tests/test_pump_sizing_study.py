@@ -57,3 +57,18 @@ def test_more_heat_asks_more_voltage_of_the_drive():
     assert np.all(np.diff(out["voltage_V"]) > 0)
     assert np.all(np.diff(out["electric_power_W"]) > 0)
     np.testing.assert_allclose(out["T_engine_out_K"], sizing.T_SET, atol=0.05)
+
+
+def test_the_boiling_margin_is_the_least_over_every_volume_and_the_run(results):
+    case = results["boiling_margin_K"].idxmin()
+    row = results.loc[case]
+    params = {p: float(row[p]) for p in ("ambient.T", "radiator.UA")}
+    res = bt.simulate(sizing.build(), sizing.T_END, dt=10.0, params=params,
+                      inputs={"T_set": sizing.T_SET, "heat": float(row["heat"]),
+                              "air_mass_flow": float(row["air_mass_flow"])})
+    margins = {p: np.min(res[p]) for p in res.paths if p.endswith(".boiling_margin")}
+    assert len(margins) == 5  # jacket, hot hose, radiator, bypass, return hose
+    assert row["boiling_margin_K"] == pytest.approx(min(margins.values()), abs=1e-6)
+    # cool cases keep a margin of tens of kelvin: the loop is pressurized to 1.5 bar
+    held = results[~results["saturated"]]
+    assert np.all(held["boiling_margin_K"] > 20.0)

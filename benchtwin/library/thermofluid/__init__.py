@@ -12,6 +12,8 @@ from .heat_exchangers import (EngineJacket, HeatExchanger, Radiator,  # noqa: F4
 from .interfaces import PartialTwoPort, PartialVolumeTwoPort  # noqa: F401
 from .junctions import MixingVolume  # noqa: F401
 from .media import UNIT_MEDIUM, WATER_GLYCOL, WATER_GLYCOL_VARIABLE, Medium  # noqa: F401
+from .saturation import (WATER_MOLE_FRACTION_50_50, water_saturation_pressure,  # noqa: F401
+                         water_saturation_temperature)
 from .pipes import Hose, Pipe  # noqa: F401
 from .pumps import Pump, ShaftPump  # noqa: F401
 from .sensors import TemperatureSensor, VolumeFlowSensor  # noqa: F401

@@ -156,6 +156,11 @@ class PartialVolumeTwoPort(PartialTwoPort):
                                 description="coolant volume")
         self.T = self.variable("T", start=T_start, unit="K", nominal=300.0,
                                description="coolant temperature (well mixed)")
+        if medium.boils:
+            self.boiling_margin = self.variable(
+                "boiling_margin", start=20.0, unit="K", nominal=10.0, min=0.0,
+                description="boiling temperature at the lower port pressure minus T "
+                            "(below 0 the coolant boils, which the model does not resolve)")
 
     def energy_balance(self, Q_flow=0.0):
         """``rho V cp der(T) = sum max(m_i, 0) (h_in_i - h) + Q_flow``; with
@@ -168,12 +173,17 @@ class PartialVolumeTwoPort(PartialTwoPort):
                 (self.port_b.m_flow, self.instream(self.port_b.h_outflow))], Q_flow)
         else:
             rhs = Q_flow + self.m_flow * (self.instream(self.port_a.h_outflow) - md.h(self.T))
-        return [
+        eqs = [
             self.port_a.h_outflow == md.h(self.T),
             self.port_b.h_outflow == md.h(self.T),
             # energy balance
             M * md.cp * der(self.T) == rhs,
         ]
+        if md.boils:
+            # the lower pressure: where the volume's coolant would boil first
+            p_low = ca.fmin(self.port_a.p, self.port_b.p)
+            eqs.append(self.boiling_margin == md.T_sat(p_low) - self.T)
+        return eqs
 
 
 def heat_port(component, name="heat_port"):

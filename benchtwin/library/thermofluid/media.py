@@ -18,6 +18,7 @@ import math
 import casadi as ca
 
 from ...errors import ModelDefinitionError
+from .saturation import water_saturation_pressure, water_saturation_temperature
 
 
 class Medium:
@@ -45,6 +46,14 @@ class Medium:
         keeps the viscosity constant.
     T_mu : float, K
         Reference temperature of ``mu``.
+    water_mole_fraction : float, (0, 1], optional
+        Water's mole fraction in the liquid: gives the medium a boiling point,
+        :meth:`T_sat`, by Raoult's law on water's IAPWS-IF97 saturation line (see
+        :mod:`.saturation`; 0.756 for 50/50 water-glycol, 1 for water). Every coolant
+        volume of such a medium then has a ``boiling_margin`` (K), ``T_sat(p) - T`` at
+        its lower port pressure, bounded below by 0: a run where the coolant boils
+        warns (``BoundWarning``) naming the volume and the time. None (default): no
+        saturation line, and no margins.
 
     Examples
     --------
@@ -53,11 +62,24 @@ class Medium:
     35000.0
     >>> round(m.T(m.h(350.0)), 9)
     350.0
+    >>> boiling = m.replace(water_mole_fraction=0.756)
+    >>> round(boiling.T_sat(101325.0) - 273.15, 1)  # degC at 1 atm
+    108.0
     """
 
     def __init__(self, name="coolant", *, rho, cp, mu=1.0e-3, T_ref=273.15, beta=0.0,
-                 T_rho=293.15, B_mu=0.0, T_mu=293.15):
+                 T_rho=293.15, B_mu=0.0, T_mu=293.15, water_mole_fraction=None):
         self.name = name
+        self._given = dict(rho=rho, cp=cp, mu=mu, T_ref=T_ref, beta=beta, T_rho=T_rho,
+                           B_mu=B_mu, T_mu=T_mu, water_mole_fraction=water_mole_fraction)
+        if water_mole_fraction is not None and not 0.0 < float(water_mole_fraction) <= 1.0:
+            raise ModelDefinitionError(
+                f"medium {name}: water_mole_fraction must be in (0, 1], got "
+                f"{water_mole_fraction}",
+                hint="0.756 for 50/50 water-glycol by volume, 1 for water; None for no "
+                     "saturation line")
+        self.water_mole_fraction = (None if water_mole_fraction is None
+                                    else float(water_mole_fraction))
         for key, value, lo, hi in (("rho", rho, 0.0, 1e5), ("cp", cp, 0.0, 1e5),
                                    ("mu", mu, 0.0, 10.0)):
             if not (lo < float(value) < hi):
@@ -82,6 +104,38 @@ class Medium:
     def constant(self):
         """True if neither density nor viscosity depends on temperature."""
         return self.beta == 0.0 and self.B_mu == 0.0
+
+    @property
+    def boils(self):
+        """True if the medium has a saturation line (``water_mole_fraction`` given)."""
+        return self.water_mole_fraction is not None
+
+    def T_sat(self, p):
+        """Boiling temperature (K) at pressure ``p`` (Pa): where the water's partial
+        vapour pressure ``x_w p_sat,water(T)`` reaches ``p`` (Raoult's law)."""
+        if not self.boils:
+            raise ModelDefinitionError(
+                f"medium {self.name} has no saturation line",
+                hint="give Medium(..., water_mole_fraction=...) (0.756 for 50/50 "
+                     "water-glycol)")
+        return water_saturation_temperature(p / self.water_mole_fraction)
+
+    def p_sat(self, T):
+        """Vapour pressure (Pa) of the medium's water at ``T`` (K): ``x_w p_sat,water(T)``."""
+        if not self.boils:
+            raise ModelDefinitionError(f"medium {self.name} has no saturation line",
+                                       hint="give Medium(..., water_mole_fraction=...)")
+        return self.water_mole_fraction * water_saturation_pressure(T)
+
+    def replace(self, name=None, **changes):
+        """A copy with some properties changed (``WATER_GLYCOL.replace(
+        water_mole_fraction=0.756)``); ``name`` defaults to this one's."""
+        unknown = sorted(set(changes) - set(self._given))
+        if unknown:
+            raise ModelDefinitionError(
+                f"medium {self.name}: no property {unknown[0]!r}",
+                hint=f"the properties are {', '.join(self._given)}")
+        return Medium(self.name if name is None else name, **{**self._given, **changes})
 
     def unit_constants(self):
         """The properties that enter equations as plain numbers, with their units

@@ -1,0 +1,89 @@
+"""Boiling margins: water's IAPWS-IF97 saturation line, a water-glycol's by Raoult's law,
+and the margin every coolant volume of such a medium reports and warns of."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import benchtwin as bt
+from benchtwin.errors import BoundWarning, ModelDefinitionError
+from benchtwin.examples import cooling_loop
+from benchtwin.library.thermofluid import (WATER_GLYCOL, WATER_MOLE_FRACTION_50_50, Medium,
+                                           water_saturation_pressure,
+                                           water_saturation_temperature)
+
+VOLUMES = ("jacket", "hot_hose", "radiator", "bypass", "return_hose")
+
+
+@pytest.mark.parametrize("T, p_MPa", [(300.0, 0.353658941e-2), (500.0, 0.263889776e1),
+                                      (600.0, 0.123443146e2)])
+def test_vapour_pressure_matches_iapws_if97_table_35(T, p_MPa):
+    # the table gives 9 digits
+    assert water_saturation_pressure(T) / 1e6 == pytest.approx(p_MPa, rel=5e-9)
+
+
+@pytest.mark.parametrize("p_MPa, T", [(0.1, 372.755919), (1.0, 453.035632),
+                                      (10.0, 584.149488)])
+def test_boiling_temperature_matches_iapws_if97_table_36(p_MPa, T):
+    assert water_saturation_temperature(p_MPa * 1e6) == pytest.approx(T, abs=1e-6)
+
+
+def test_the_two_equations_invert_each_other_and_water_boils_at_100_degC_at_1_atm():
+    for T in np.linspace(280.0, 640.0, 37):
+        assert water_saturation_temperature(water_saturation_pressure(T)) == \
+            pytest.approx(T, abs=1e-6)
+    assert water_saturation_temperature(101325.0) == pytest.approx(373.124, abs=1e-3)
+
+
+def test_a_glycol_mixture_boils_where_its_water_partial_pressure_reaches_p():
+    mix = WATER_GLYCOL.replace(water_mole_fraction=WATER_MOLE_FRACTION_50_50)
+    assert mix.rho() == WATER_GLYCOL.rho() and mix.cp == WATER_GLYCOL.cp
+    for p in (1.0e5, 1.5e5, 2.5e5):
+        T = mix.T_sat(p)
+        assert mix.p_sat(T) == pytest.approx(p, rel=1e-9)  # Raoult: x_w p_w,sat(T) = p
+        assert T > water_saturation_temperature(p)  # the glycol raises the boiling point
+    # 50/50 water-glycol at 1 atm: manufacturers' tables give 106-107 degC
+    assert 106.0 < mix.T_sat(101325.0) - 273.15 < 109.0
+    # pressurizing the loop to 1.5 bar lifts it by about 12 K
+    assert mix.T_sat(1.5e5) - mix.T_sat(1.0e5) == pytest.approx(12.0, abs=1.0)
+
+
+def test_a_medium_without_a_boiling_line_says_how_to_give_one():
+    with pytest.raises(ModelDefinitionError, match="water_mole_fraction"):
+        WATER_GLYCOL.T_sat(1e5)
+    with pytest.raises(ModelDefinitionError, match=r"\(0, 1\]"):
+        Medium("bad", rho=1000.0, cp=4000.0, water_mole_fraction=1.5)
+    with pytest.raises(ModelDefinitionError, match="no property 'kappa'"):
+        WATER_GLYCOL.replace(kappa=1.0)
+    # and its volumes have no margin (nothing is added to models that do not ask)
+    assert "jacket.boiling_margin" not in bt.build(cooling_loop.build()).result_paths
+
+
+def _run(heat, air):
+    system = cooling_loop.build(medium=cooling_loop.BOILING_COOLANT)
+    return bt.simulate(system, 900.0, dt=10.0, inputs={"heat": heat, "pump_speed": 2500.0,
+                                                      "air_mass_flow": air})
+
+
+def test_every_volume_reports_its_margin_at_its_lower_port_pressure():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BoundWarning)  # 40 kW with good air: no boiling
+        res = _run(40e3, 1.0)
+    md = cooling_loop.BOILING_COOLANT
+    for v in VOLUMES:
+        p_low = np.minimum(res[f"{v}.port_a.p"], res[f"{v}.port_b.p"])
+        expected = np.array([md.T_sat(p) for p in p_low]) - res[f"{v}.T"]
+        np.testing.assert_allclose(res[f"{v}.boiling_margin"], expected, atol=1e-9)
+        assert res.units[f"{v}.boiling_margin"] == "K"
+    # the pump lifts the jacket above the tank: its coolant boils later than the return's
+    assert res.final("jacket.port_b.p") > res.final("return_hose.port_b.p") + 1e4
+    assert md.T_sat(res.final("jacket.port_b.p")) > md.T_sat(1.5e5) + 5.0
+
+
+def test_a_run_where_the_coolant_boils_warns_naming_the_volume():
+    with pytest.warns(BoundWarning, match=r"boiling_margin = -[0-9.]+ at t = "):
+        res = _run(80e3, 0.3)  # 80 kW into a radiator starved of air
+    hottest = max(VOLUMES, key=lambda v: res.final(f"{v}.T"))
+    assert res.final(f"{hottest}.boiling_margin") < 0
+    assert res.final(f"{hottest}.T") > cooling_loop.BOILING_COOLANT.T_sat(1.5e5)
