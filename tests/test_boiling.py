@@ -82,8 +82,10 @@ def test_every_volume_reports_its_margin_at_its_lower_port_pressure():
 
 
 def test_a_run_where_the_coolant_boils_warns_naming_the_volume():
-    with pytest.warns(BoundWarning, match=r"boiling_margin = -[0-9.]+ at t = "):
+    with pytest.warns(BoundWarning, match=r"boiling_margin = -[0-9.]+ at t = ") as said:
         res = _run(80e3, 0.3)  # 80 kW into a radiator starved of air
+    # the margin's own description says what passing its bound means
+    assert "below 0 the coolant boils" in str(said[0].message)
     hottest = max(VOLUMES, key=lambda v: res.final(f"{v}.T"))
     assert res.final(f"{hottest}.boiling_margin") < 0
     assert res.final(f"{hottest}.T") > cooling_loop.BOILING_COOLANT.T_sat(1.5e5)

@@ -79,7 +79,8 @@ class SystemInfo:
     events: list            # EventInfo
     alg_origins: list       # EquationInfo
     stats: dict = field(default_factory=dict)
-    bounds: list = field(default_factory=list)  # (path, min, max, nominal, owner path)
+    #: (path, min, max, nominal, owner path, description) of every bounded variable
+    bounds: list = field(default_factory=list)
     #: indices of the parameters evaluated into the equations at build (``tunable``)
     evaluated: frozenset = field(default_factory=frozenset)
     #: paths of the physical ports connected to nothing (their flow is zero)
@@ -179,7 +180,7 @@ def system_info(s):
         s.z_nominal, list(s.p_paths), s.p_values, s.n_parameters, ranges, list(s.u_paths),
         s.u_start, dict(s.units), [EventInfo(e.origin, e.label, e.direction) for e in s.events],
         [EquationInfo(e) for e in s.alg_origins], dict(s.stats),
-        [(v.path, v.min, v.max, v.nominal, getattr(v.owner, "path", ""))
+        [(v.path, v.min, v.max, v.nominal, getattr(v.owner, "path", ""), v.description)
          for v in s.flat.declared_variables() if v.min > -math.inf or v.max < math.inf],
         open_ports=[cs.ports[0].path for cs in s.flat.sets
                     if len(cs.ports) == 1 and not cs.open and isinstance(cs.ports[0], Port)])

@@ -362,17 +362,21 @@ class Simulator:
         if computed:
             traj = call_into_numpy(values, args, ["y", "excess"])[0]
             Y, over = np.concatenate([Y, traj["y"]]), np.concatenate([over, traj["excess"]])
-        broken = []
+        broken, meaning = [], {}
         for k in np.flatnonzero(total > 0):
-            path, b_lo, b_hi, nominal, sign = bounds[k]
+            path, b_lo, b_hi, nominal, sign, what = bounds[k]
             i = int(np.argmax(over[k] > 0))  # the first point past the bound
             b_lo, b_hi = (b_lo, b_hi) if sign > 0 else (-b_hi + 0.0, -b_lo + 0.0)  # no "-0"
             broken.append(f"{path} = {sign * Y[k, i]:.3g} at t = {grid[i]:.6g} s "
                           f"(bounds [{b_lo:g}, {b_hi:g}])")
+            if what and len(broken) <= 5:
+                # the variable's own description says what passing the bound means
+                meaning.setdefault(path.rsplit(".", 1)[-1], what)
         more = f" and {len(broken) - 5} more" if len(broken) > 5 else ""
+        means = "".join(f" {name}: {what}." for name, what in meaning.items())
         warnings.warn(BoundWarning(
-            "the result leaves declared bounds: " + "; ".join(broken[:5]) + more +
-            ". The model's equations assume those bounds: check its parameters and start "
+            "the result leaves declared bounds: " + "; ".join(broken[:5]) + more + "." +
+            means + " The model's equations assume those bounds: check its parameters and start "
             "values, or widen the bounds; a flow bound comes from allow_flow_reversal=False "
             "(that part's flow reversed, so its one-way equations do not hold: allow "
             "reversal there)"), stacklevel=4)
@@ -720,10 +724,10 @@ def _distinct_bounds(bounds, exprs):
     ``port_a.m_flow`` and ``port_b.m_flow`` are one unknown (the last negated) after
     alias elimination, so their three bounds become one interval on it. Components
     stay apart, so a report names the one whose assumption fails. Returns ``(bounds,
-    exprs)`` with bounds ``(path, lo, hi, nominal, sign)``: the interval holds for the
-    expression, and ``path`` (the first one met) is ``sign`` times it."""
+    exprs)`` with bounds ``(path, lo, hi, nominal, sign, description)``: the interval
+    holds for the expression, and ``path`` (the first one met) is ``sign`` times it."""
     merged = {}
-    for (path, lo, hi, nominal, owner), e in zip(bounds, exprs):
+    for (path, lo, hi, nominal, owner, description), e in zip(bounds, exprs):
         sign = 1.0
         op = e.op()  # one call through the bindings where four were made
         if op == ca.OP_NEG:
@@ -731,11 +735,11 @@ def _distinct_bounds(bounds, exprs):
             op = e.op()
         key = (e.element_hash() if op != ca.OP_CONST else path, owner)
         if key in merged:
-            first, e0, lo0, hi0, nom0, sign0 = merged[key]
-            merged[key] = (first, e0, max(lo, lo0), min(hi, hi0), nom0, sign0)
+            first, e0, lo0, hi0, nom0, sign0, what = merged[key]
+            merged[key] = (first, e0, max(lo, lo0), min(hi, hi0), nom0, sign0, what)
         else:
-            merged[key] = (path, e, lo, hi, nominal, sign)
-    out = [(p, lo, hi, nom, sg) for p, _, lo, hi, nom, sg in merged.values()]
+            merged[key] = (path, e, lo, hi, nominal, sign, description)
+    out = [(p, lo, hi, nom, sg, what) for p, _, lo, hi, nom, sg, what in merged.values()]
     return out, [m[1] for m in merged.values()]
 
 
