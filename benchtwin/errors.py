@@ -98,6 +98,12 @@ class InitialValueWarning(UserWarning):
     (its start is its initial value all the same: benchtwin has no initial equations)."""
 
 
+class OpenInputWarning(UserWarning):
+    """An input of a component inside the system is connected to nothing and the run was
+    given no value for it: it holds its start value throughout (a pump's speed left at
+    0 rpm). Connect it, or give it by path in ``inputs=``."""
+
+
 class NaNWarning(UserWarning):
     """A result holds NaN values: an expression was evaluated outside its domain (a
     square root or logarithm of a negative number) where the integrator does not look."""

@@ -450,3 +450,33 @@ def test_the_other_entry_points_name_what_is_not_a_system_and_exports_take_one()
     assert component_graph(system).number_of_nodes() > 0
     assert latex_document(system) == latex_document(bt.flatten(system))
     assert "mass" in markdown_document(bt.build(system))
+
+
+def _pump_loop(drive_pump):
+    from benchtwin import Component, connect
+    from benchtwin.library.thermofluid import WATER_GLYCOL, ExpansionTank, Pipe, Pump
+    s = Component("loop")
+    s.tank = ExpansionTank("tank", p=1.5e5)
+    s.pump = Pump("pump", H0=10.0, n0=3000.0, kH=1e6, eta=0.6, medium=WATER_GLYCOL)
+    s.pipe = Pipe("pipe", V=1e-3, K=1e9, medium=WATER_GLYCOL, T_start=300.0)
+    connect(s.tank.port, s.pump.port_a, s.pipe.port_b)
+    connect(s.pump.port_b, s.pipe.port_a)
+    if drive_pump:
+        connect(s.input("n", unit="rpm", start=2000.0), s.pump.n)
+    return s
+
+
+def test_an_inner_input_nothing_drives_warns_with_its_start_value():
+    import warnings
+    from benchtwin.errors import OpenInputWarning
+    with pytest.warns(OpenInputWarning, match=r"pump\.n = 0 rpm.*inputs=\{'pump\.n': \.\.\.\}"):
+        res = bt.simulate(_pump_loop(False), 10.0)
+    assert res.final("pipe.m_flow") == 0.0  # what the warning is about: a pump standing
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OpenInputWarning)
+        # given by path, it is an input like any other
+        given = bt.simulate(_pump_loop(False), 10.0, inputs={"pump.n": 2000.0})
+        # the system's own input keeps its declared start without a word
+        own = bt.simulate(_pump_loop(True), 10.0)
+    assert given.final("pipe.m_flow") == pytest.approx(own.final("pipe.m_flow"), rel=1e-9)
+    assert own.final("pipe.m_flow") > 0.1

@@ -89,3 +89,35 @@ def test_a_run_where_the_coolant_boils_warns_naming_the_volume():
     hottest = max(VOLUMES, key=lambda v: res.final(f"{v}.T"))
     assert res.final(f"{hottest}.boiling_margin") < 0
     assert res.final(f"{hottest}.T") > cooling_loop.BOILING_COOLANT.T_sat(1.5e5)
+
+
+def test_a_mixing_volume_and_both_sides_of_a_heat_exchanger_report_margins():
+    """Every part holding coolant of a boiling medium: a MixingVolume at its one pressure,
+    a HeatExchanger on each side at that side's lower port pressure."""
+    from benchtwin import Component, connect
+    from benchtwin.library.thermofluid import (ExpansionTank, HeatExchanger, MixingVolume,
+                                               Pump)
+    hot = WATER_GLYCOL.replace(water_mole_fraction=WATER_MOLE_FRACTION_50_50)
+    water = WATER_GLYCOL.replace(name="water", water_mole_fraction=1.0)
+    s = Component("two_loops")
+    for k, md, p_tank in ((1, hot, 1.5e5), (2, water, 1.0e5)):
+        setattr(s, f"tank{k}", ExpansionTank(f"tank{k}", p=p_tank))
+        setattr(s, f"pump{k}", Pump(f"pump{k}", H0=10.0, n0=3000.0, kH=1e6, eta=0.6,
+                                    medium=md))
+        connect(s.input(f"n{k}", unit="rpm", start=2500.0), getattr(s, f"pump{k}").n)
+    s.mix = MixingVolume("mix", n=2, V=1e-3, medium=hot, T_start=390.0)
+    s.hx = HeatExchanger("hx", UA=500.0, V_1=1e-3, V_2=1e-3, K_1=1e9, K_2=1e9,
+                         medium_1=hot, medium_2=water, T_start_1=390.0, T_start_2=300.0)
+    connect(s.tank1.port, s.pump1.port_a, s.mix.port_2)
+    connect(s.pump1.port_b, s.hx.port_a)
+    connect(s.hx.port_b, s.mix.port_1)
+    connect(s.tank2.port, s.pump2.port_a, s.hx.port_d)
+    connect(s.pump2.port_b, s.hx.port_c)
+    res = bt.simulate(s, 60.0, dt=5.0)
+    np.testing.assert_allclose(res["mix.boiling_margin"],
+                               [hot.T_sat(p) for p in res["mix.p"]] - res["mix.T"], atol=1e-9)
+    for side, md, a, b in ((1, hot, "port_a", "port_b"), (2, water, "port_c", "port_d")):
+        p_low = np.minimum(res[f"hx.{a}.p"], res[f"hx.{b}.p"])
+        np.testing.assert_allclose(res[f"hx.boiling_margin_{side}"],
+                                   [md.T_sat(p) for p in p_low] - res[f"hx.T_{side}"],
+                                   atol=1e-9)

@@ -7,9 +7,11 @@ the output grid (and at any ``breakpoints`` it lists) and interpolated
 linearly between samples.
 """
 
+import warnings
+
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, OpenInputWarning
 
 
 class Table:
@@ -140,13 +142,25 @@ def _signal(path, spec, grid):
     return ConstantSignal(path, value)
 
 
-def make_signals(paths, specs, defaults, grid):
-    """Signals for every input path; unknown names or missing inputs raise."""
+def make_signals(paths, specs, defaults, grid, units=None):
+    """Signals for every input path; unknown names raise. An input not given takes its
+    start value; one of an inner component (a dotted path: the system's own inputs have
+    none), which nothing drives, also warns (:class:`OpenInputWarning`)."""
     specs = dict(specs or {})
     unknown = sorted(set(specs) - set(paths))
     if unknown:
         raise InputError(f"no input named {unknown[0]!r}; the system's inputs are "
                          f"{', '.join(paths) or 'none'}", hint="use one of those names")
+    open_inputs = [(p, d) for p, d in zip(paths, defaults) if "." in p and p not in specs]
+    if open_inputs:
+        units = units or {}
+        named = ", ".join(f"{p} = {float(d):g} {units.get(p, '')}".rstrip()
+                          for p, d in open_inputs[:5])
+        more = f" and {len(open_inputs) - 5} more" if len(open_inputs) > 5 else ""
+        warnings.warn(OpenInputWarning(
+            f"inputs connected to nothing and given no value hold their start value for "
+            f"the whole run: {named}{more}. Connect them, or give them by path in "
+            f"inputs={{{open_inputs[0][0]!r}: ...}}"), stacklevel=4)
     out = []
     for path, default in zip(paths, defaults):
         out.append(_signal(path, specs.get(path, default), grid))

@@ -207,7 +207,7 @@ class Simulator:
         wall = _clock.perf_counter()
         self._method = method  # the event locator integrates with the same method
         grid = self.output_times(t0, t_end, dt, t)
-        signals = make_signals(self.s.u_paths, inputs, self.s.u_start, grid)
+        signals = make_signals(self.s.u_paths, inputs, self.s.u_start, grid, self.s.units)
         p = self.parameter_vector(params)
         x = self.s.x_start.copy()
         if x0:

@@ -3,8 +3,9 @@
 import casadi as ca
 
 from ...components import THERMAL, THERMOFLUID, Component, der
-from .interfaces import (M_FLOW_SMALL, V_FLOW_SMALL, PartialVolumeTwoPort, quadratic_loss,
-                         smooth_abs, volume_energy_balance)
+from .interfaces import (M_FLOW_SMALL, V_FLOW_SMALL, PartialVolumeTwoPort, boiling_margin,
+                         boiling_margin_equation, quadratic_loss, smooth_abs,
+                         volume_energy_balance)
 from .media import WATER_GLYCOL
 
 CP_AIR = 1007.0  # J/(kg K), as in the cooling benchmark
@@ -185,8 +186,10 @@ class HeatExchanger(Component):
         self.m_flow_2 = self.variable("m_flow_2", unit="kg/s", description="c -> d")
         self.Q_flow = self.variable("Q_flow", unit="W", nominal=1e3,
                                     description="heat from circuit 1 to circuit 2")
+        self.boiling_margin_1 = boiling_margin(self, medium_1, "_1")
+        self.boiling_margin_2 = boiling_margin(self, medium_2, "_2")
 
-    def _side(self, md, a, b, m, V, K, T, Q):
+    def _side(self, md, a, b, m, V, K, T, Q, margin):
         rho = md.rho(T)
         rhs = volume_energy_balance(md, rho * V, T, [
             (a.m_flow, self.instream(a.h_outflow)), (b.m_flow, self.instream(b.h_outflow))], Q)
@@ -196,12 +199,12 @@ class HeatExchanger(Component):
             a.p - b.p == quadratic_loss(K, m / rho, self.V_flow_small),
             a.h_outflow == md.h(T), b.h_outflow == md.h(T),
             rho * V * md.cp * der(T) == rhs,
-        ]
+        ] + boiling_margin_equation(margin, md, T, ca.fmin(a.p, b.p))
 
     def equations(self):
         m1, m2 = self.media
         return [self.Q_flow == self.UA * (self.T_1 - self.T_2)] + \
             self._side(m1, self.port_a, self.port_b, self.m_flow_1, self.V_1, self.K_1,
-                       self.T_1, -self.Q_flow) + \
+                       self.T_1, -self.Q_flow, self.boiling_margin_1) + \
             self._side(m2, self.port_c, self.port_d, self.m_flow_2, self.V_2, self.K_2,
-                       self.T_2, self.Q_flow)
+                       self.T_2, self.Q_flow, self.boiling_margin_2)

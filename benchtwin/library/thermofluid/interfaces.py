@@ -156,11 +156,7 @@ class PartialVolumeTwoPort(PartialTwoPort):
                                 description="coolant volume")
         self.T = self.variable("T", start=T_start, unit="K", nominal=300.0,
                                description="coolant temperature (well mixed)")
-        if medium.boils:
-            self.boiling_margin = self.variable(
-                "boiling_margin", start=20.0, unit="K", nominal=10.0, min=0.0,
-                description="boiling temperature at the lower port pressure minus T "
-                            "(below 0 the coolant boils, which the model does not resolve)")
+        self.boiling_margin = boiling_margin(self, medium)
 
     def energy_balance(self, Q_flow=0.0):
         """``rho V cp der(T) = sum max(m_i, 0) (h_in_i - h) + Q_flow``; with
@@ -179,11 +175,27 @@ class PartialVolumeTwoPort(PartialTwoPort):
             # energy balance
             M * md.cp * der(self.T) == rhs,
         ]
-        if md.boils:
-            # the lower pressure: where the volume's coolant would boil first
-            p_low = ca.fmin(self.port_a.p, self.port_b.p)
-            eqs.append(self.boiling_margin == md.T_sat(p_low) - self.T)
-        return eqs
+        # at the lower pressure: where the volume's coolant would boil first
+        return eqs + boiling_margin_equation(self.boiling_margin, md, self.T,
+                                             ca.fmin(self.port_a.p, self.port_b.p))
+
+
+def boiling_margin(component, medium, suffix=""):
+    """Declare ``boiling_margin<suffix>`` (K) on ``component`` if ``medium`` has a boiling
+    line (:attr:`Medium.boils`): its boiling temperature minus the coolant's, bounded
+    below by 0, so a run where the coolant boils warns. Returns the symbol, or None."""
+    if not medium.boils:
+        return None
+    return component.variable(
+        "boiling_margin" + suffix, start=20.0, unit="K", nominal=10.0, min=0.0,
+        description="boiling temperature at the volume's lowest pressure minus its "
+                    "temperature (below 0 the coolant boils, which the model does not "
+                    "resolve)")
+
+
+def boiling_margin_equation(margin, medium, T, p):
+    """``[margin == T_sat(p) - T]``, or ``[]`` where :func:`boiling_margin` declared none."""
+    return [] if margin is None else [margin == medium.T_sat(p) - T]
 
 
 def heat_port(component, name="heat_port"):

@@ -4,7 +4,7 @@
 
 from ...components import THERMOFLUID, Component, der
 from ...errors import ModelDefinitionError
-from .interfaces import volume_energy_balance
+from .interfaces import boiling_margin, boiling_margin_equation, volume_energy_balance
 from .media import WATER_GLYCOL
 
 
@@ -32,6 +32,7 @@ class MixingVolume(Component):
         self.V = self.parameter("V", V, unit="m3", min=1e-12, max=10.0)
         self.T = self.variable("T", start=T_start, unit="K", nominal=300.0)
         self.p = self.variable("p", start=1e5, unit="Pa", nominal=1e5)
+        self.boiling_margin = boiling_margin(self, medium)
 
     def equations(self):
         md = self.medium
@@ -42,4 +43,5 @@ class MixingVolume(Component):
         return ([q.p == self.p for q in ports]
                 + [sum(q.m_flow for q in ports) == 0]
                 + [q.h_outflow == md.h(self.T) for q in ports]
-                + [M * md.cp * der(self.T) == rhs])
+                + [M * md.cp * der(self.T) == rhs]
+                + boiling_margin_equation(self.boiling_margin, md, self.T, self.p))

@@ -51,8 +51,10 @@ class Medium:
         :meth:`T_sat`, by Raoult's law on water's IAPWS-IF97 saturation line (see
         :mod:`.saturation`; 0.756 for 50/50 water-glycol, 1 for water). Every coolant
         volume of such a medium then has a ``boiling_margin`` (K), ``T_sat(p) - T`` at
-        its lower port pressure, bounded below by 0: a run where the coolant boils
-        warns (``BoundWarning``) naming the volume and the time. None (default): no
+        its lowest pressure (a pipe's, radiator's or jacket's lower port pressure, a
+        MixingVolume's one pressure; a HeatExchanger has ``boiling_margin_1`` and
+        ``_2``), bounded below by 0: a run where the coolant boils warns
+        (``BoundWarning``) naming the volume and the time. None (default): no
         saturation line, and no margins.
 
     Examples
