@@ -142,6 +142,10 @@ def _signal(path, spec, grid):
     return ConstantSignal(path, value)
 
 
+def _unit_suffix(unit):
+    return "" if unit in ("", "1") else f" {unit}"
+
+
 def make_signals(paths, specs, defaults, grid, units=None):
     """Signals for every input path; unknown names raise. An input not given takes its
     start value; one of an inner component (a dotted path: the system's own inputs have
@@ -154,7 +158,7 @@ def make_signals(paths, specs, defaults, grid, units=None):
     open_inputs = [(p, d) for p, d in zip(paths, defaults) if "." in p and p not in specs]
     if open_inputs:
         units = units or {}
-        named = ", ".join(f"{p} = {float(d):g} {units.get(p, '')}".rstrip()
+        named = ", ".join(f"{p} = {float(d):g}" + _unit_suffix(units.get(p, ""))
                           for p, d in open_inputs[:5])
         more = f" and {len(open_inputs) - 5} more" if len(open_inputs) > 5 else ""
         warnings.warn(OpenInputWarning(
