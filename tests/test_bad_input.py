@@ -480,3 +480,9 @@ def test_an_inner_input_nothing_drives_warns_with_its_start_value():
         own = bt.simulate(_pump_loop(True), 10.0)
     assert given.final("pipe.m_flow") == pytest.approx(own.final("pipe.m_flow"), rel=1e-9)
     assert own.final("pipe.m_flow") > 0.1
+
+
+def test_a_steady_state_warns_of_an_inner_input_nothing_drives_too():
+    from benchtwin.errors import OpenInputWarning
+    with pytest.warns(OpenInputWarning, match=r"in the steady state: pump\.n = 0 rpm"):
+        bt.steady_state(_pump_loop(False))

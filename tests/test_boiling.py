@@ -121,3 +121,16 @@ def test_a_mixing_volume_and_both_sides_of_a_heat_exchanger_report_margins():
         np.testing.assert_allclose(res[f"hx.boiling_margin_{side}"],
                                    [md.T_sat(p) for p in p_low] - res[f"hx.T_{side}"],
                                    atol=1e-9)
+
+
+def test_a_steady_state_past_the_boiling_point_warns_as_a_run_does():
+    system = cooling_loop.build(medium=cooling_loop.BOILING_COOLANT)
+    inputs = {"pump_speed": 2500.0, "air_mass_flow": 0.3}
+    with pytest.warns(BoundWarning, match=r"jacket\.boiling_margin = -[0-9.]+ in the steady "
+                                          r"state"):
+        hot = bt.steady_state(system, inputs=dict(inputs, heat=80e3))
+    assert hot["jacket.boiling_margin"] < 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BoundWarning)
+        cool = bt.steady_state(system, inputs=dict(inputs, heat=20e3))
+    assert cool["jacket.boiling_margin"] > 0

@@ -15,6 +15,7 @@ from ..components.component import Component
 from ..errors import InputError, StructuralError, wrong_kind
 from .compile import CompiledSystem, tunable_paths
 from .flatten import FlatModel, flatten
+from .inputs import warn_open_inputs
 from .results import Result, did_you_mean
 from .simulate import Simulator
 from .steady import steady_state as _steady
@@ -157,8 +158,16 @@ def steady_state(system, inputs=None, params=None, t=0.0, guess=None):
         except (TypeError, ValueError):
             raise InputError(f"steady_state(): input {path} must be a constant number, "
                              f"got {value!r}", hint="give its value in its unit") from None
+    warn_open_inputs(paths, inputs, csys.info.u_start, csys.info.units, "in the steady state",
+                     stacklevel=3)
     x_guess, z_guess = _steady_guess(csys, guess)
-    return _steady(csys, p, np.array(u), t, x_guess=x_guess, z_guess=z_guess)
+    state = _steady(csys, p, np.array(u), t, x_guess=x_guess, z_guess=z_guess)
+    # what a run's result is checked for, the steady state is too: a one-way flow that
+    # reversed, a coolant past its boiling point
+    sim.check_bounds(state.x[:, None], state.z[:, None], np.asarray(p, float)[:, None],
+                     np.array(u, dtype=float).reshape(-1, 1), np.array([float(t)]),
+                     where="in the steady state", stacklevel=3)
+    return state
 
 
 def _steady_guess(csys, guess):

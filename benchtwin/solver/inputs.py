@@ -142,6 +142,23 @@ def _signal(path, spec, grid):
     return ConstantSignal(path, value)
 
 
+def warn_open_inputs(paths, given, defaults, units=None, when="", stacklevel=4):
+    """Warn (:class:`OpenInputWarning`) of the inputs of inner parts (dotted ``paths``: the
+    system's own inputs have none) that ``given`` has no value for: nothing drives them,
+    so they hold their start values (``defaults``) ``when``."""
+    open_inputs = [(p, d) for p, d in zip(paths, defaults) if "." in p and p not in given]
+    if not open_inputs:
+        return
+    units = units or {}
+    named = ", ".join(f"{p} = {float(d):g}" + _unit_suffix(units.get(p, ""))
+                      for p, d in open_inputs[:5])
+    more = f" and {len(open_inputs) - 5} more" if len(open_inputs) > 5 else ""
+    warnings.warn(OpenInputWarning(
+        f"inputs connected to nothing and given no value hold their start value "
+        f"{when}: {named}{more}. Connect them, or give them by path in "
+        f"inputs={{{open_inputs[0][0]!r}: ...}}".replace("  ", " ")), stacklevel=stacklevel)
+
+
 def _unit_suffix(unit):
     return "" if unit in ("", "1") else f" {unit}"
 
@@ -155,16 +172,7 @@ def make_signals(paths, specs, defaults, grid, units=None):
     if unknown:
         raise InputError(f"no input named {unknown[0]!r}; the system's inputs are "
                          f"{', '.join(paths) or 'none'}", hint="use one of those names")
-    open_inputs = [(p, d) for p, d in zip(paths, defaults) if "." in p and p not in specs]
-    if open_inputs:
-        units = units or {}
-        named = ", ".join(f"{p} = {float(d):g}" + _unit_suffix(units.get(p, ""))
-                          for p, d in open_inputs[:5])
-        more = f" and {len(open_inputs) - 5} more" if len(open_inputs) > 5 else ""
-        warnings.warn(OpenInputWarning(
-            f"inputs connected to nothing and given no value hold their start value for "
-            f"the whole run: {named}{more}. Connect them, or give them by path in "
-            f"inputs={{{open_inputs[0][0]!r}: ...}}"), stacklevel=4)
+    warn_open_inputs(paths, specs, defaults, units, "for the whole run", stacklevel=5)
     out = []
     for path, default in zip(paths, defaults):
         out.append(_signal(path, specs.get(path, default), grid))

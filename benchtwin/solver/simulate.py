@@ -323,7 +323,7 @@ class Simulator:
                     raise SimulationError("more than 10000 events: the model chatters",
                                           hint=f"check the event of {events[-1][1]}")
         U = np.array([sg.at(grid) for sg in signals]).reshape(len(signals), len(grid))
-        self._check_bounds(X, Z, P, U, grid)
+        self.check_bounds(X, Z, P, U, grid)
         stats = dict(self.s.stats, wall_s=_clock.perf_counter() - wall, events=len(events))
         # states, inputs and parameters are at hand; every other variable is computed
         # from them by the output map, once, when a result first asks for one
@@ -336,9 +336,12 @@ class Simulator:
                       direct=direct)
 
     # -- pieces -------------------------------------------------------------
-    def _check_bounds(self, X, Z, P, U, grid):
+    def check_bounds(self, X, Z, P, U, grid, where=None, stacklevel=4):
         """Warn (:class:`BoundWarning`) where a bounded variable leaves its bounds by more
-        than :data:`BOUND_SLACK` of its nominal value, naming the first few."""
+        than :data:`BOUND_SLACK` of its nominal value, naming the first few, at their
+        first time past it (or ``where``, for a single point: "in the steady state").
+        ``X, Z, P, U``: states, algebraics, parameters, inputs, one column per time of
+        ``grid`` (s)."""
         check = self._bounds_check(len(grid))
         if check is None:
             return
@@ -367,8 +370,8 @@ class Simulator:
             path, b_lo, b_hi, nominal, sign, what = bounds[k]
             i = int(np.argmax(over[k] > 0))  # the first point past the bound
             b_lo, b_hi = (b_lo, b_hi) if sign > 0 else (-b_hi + 0.0, -b_lo + 0.0)  # no "-0"
-            broken.append(f"{path} = {sign * Y[k, i]:.3g} at t = {grid[i]:.6g} s "
-                          f"(bounds [{b_lo:g}, {b_hi:g}])")
+            at = where or f"at t = {grid[i]:.6g} s"
+            broken.append(f"{path} = {sign * Y[k, i]:.3g} {at} (bounds [{b_lo:g}, {b_hi:g}])")
             if what and len(broken) <= 5:
                 # the variable's own description says what passing the bound means
                 meaning.setdefault(path.rsplit(".", 1)[-1], what)
@@ -379,10 +382,10 @@ class Simulator:
             means + " The model's equations assume those bounds: check its parameters and start "
             "values, or widen the bounds; a flow bound comes from allow_flow_reversal=False "
             "(that part's flow reversed, so its one-way equations do not hold: allow "
-            "reversal there)"), stacklevel=4)
+            "reversal there)"), stacklevel=stacklevel)
 
     def _bounds_check(self, n):
-        """What :meth:`_check_bounds` evaluates on ``n`` grid points, cached on the
+        """What :meth:`check_bounds` evaluates on ``n`` grid points, cached on the
         compiled system; None without bounds. Returns ``(bounds, (a_x, a_z, offset), lo,
         hi, computed, excess, values)``: the first bounds hold for ``a_x x + a_z z +
         offset`` (sparse matrices and a column; lower and upper limits with slack ``lo``,

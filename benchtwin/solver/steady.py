@@ -17,6 +17,9 @@ class SteadyState:
     values: dict
     residual: float
     method: str
+    #: the states' and algebraic unknowns' values (the system's x and z order)
+    x: np.ndarray = None
+    z: np.ndarray = None
 
     def __getitem__(self, path):
         return self.values[path]
@@ -62,7 +65,7 @@ def steady_state(csys, p, u, t=0.0, x_guess=None, z_guess=None, tol=1e-8):
     x, z = w[:csys.nx], w[csys.nx:]
     y = np.array(csys.out(x, z, p, u, t)).ravel()
     values = dict(zip(csys.output_paths, map(float, y)))
-    return SteadyState(values, res, method)
+    return SteadyState(values, res, method, np.asarray(x, float), np.asarray(z, float))
 
 
 def _unmatched_rows(g, w):
