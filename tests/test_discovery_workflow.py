@@ -19,7 +19,8 @@ import pytest
 
 from benchtwin.discovery import discover, discover_cli
 from benchtwin.discovery.report import prediction_table
-from benchtwin.discovery.synthetic import coastdown_data, cooling_data, electric_pump_data
+from benchtwin.discovery.synthetic import (coastdown_data, cooling_data, electric_pump_data,
+                                          fan_cooling_data)
 
 REQUIRED_KEYS = {"verdict", "added", "rms_before", "rms_after", "noise", "windows", "candidates"}
 TRUE_NOISE = {"_K": 0.15, "_rad_s": 0.2}
@@ -178,6 +179,33 @@ def test_electric_pump_fouled_radiator_with_a_rounded_current():
     for col in ("T_engine_out_K", "T_radiator_out_K", "flow_m3_s"):
         assert rep["rms_after"][col] <= 1.5 * true_noise(col, frame)
     assert rep["rms_after"]["current_A"] <= 1.2 * 0.1 / np.sqrt(12.0)
+
+
+def test_a_model_with_events_fits_its_own_data_at_the_noise():
+    """The thermo-switched fan loop on data from itself: before, its span integrators ran
+    straight past the fan's switches, the nominal fit was 21 K off and the workflow
+    adopted sensor offsets, pump wear and an unnamed term."""
+    frame = fan_cooling_data(seed=41, t_end=300.0)
+    rep = discover("fan_cooling", frame).report
+    assert rep["verdict"] == "no_discrepancy" and rep["added"] == [], rep["log"]
+    for col in ("T_engine_out_K", "T_radiator_out_K"):
+        assert rep["rms_before"][col] <= 1.2 * 0.15
+    assert any("declares 2 events" in line for line in rep["log"])
+
+
+@pytest.mark.slow
+def test_a_fouled_radiator_is_named_behind_a_cycling_fan():
+    """A fouled radiator makes the fan cycle faster: located events in every fit, the
+    workflow names it and recovers UA."""
+    frame = fan_cooling_data(seed=42, t_end=400.0, **{"radiator.UA": 1200.0})
+    rep = discover("fan_cooling", frame).report
+    assert rep["verdict"] == "explained", rep["log"]
+    assert rep["added"] == ["radiator_fouling"]
+    (ua,) = rep["effects"][0]["parameters"]
+    assert ua["ci95"][0] - 5 < 1200.0 < ua["ci95"][1] + 5
+    for col in ("T_engine_out_K", "T_radiator_out_K"):
+        assert rep["rms_before"][col] > 10 * 0.15
+        assert rep["rms_after"][col] <= 1.2 * 0.15
 
 
 @pytest.mark.slow

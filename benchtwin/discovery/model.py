@@ -10,9 +10,18 @@ Inputs are zero-order held, as the CSV convention says: a sample at a
 breakpoint already sees the new input, so algebraic outputs there (a flow
 that jumps with the pump speed) are computed from the state with the new
 input, through a Newton solve of the algebraic equations inside the graph.
+
+A model with events (a thermo-switch, a relay, a step inside the model) cannot be
+chained so: the span integrators would run straight past its switches (a fan's
+thermo-switch never switched, and on data from the model itself the nominal fit was 21 K
+off). Its predictions come from the simulator, which locates every event, and its
+Jacobian from forward differences, one simulation per free quantity (sensor offsets,
+which are linear, excepted): several times slower. The fit is then also harder: a
+limit cycle's phase drifts with the parameters, so its misfit has many local minima.
 """
 
 import math
+import warnings
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
@@ -139,7 +148,15 @@ class Trajectory:
         for k in {k for tied in self._tied for k in tied}:
             info.check_tunable(k)
         self.scale = np.array([self._scale(j) for j in range(len(self.free))])
-        self._build()
+        #: a model with events (a thermo-switch, a relay) is simulated, events located,
+        #: rather than chained through span integrators that would integrate straight
+        #: past its switches
+        self.has_events = bool(info.events)
+        if self.has_events:
+            self.jacobian_method = "finite differences (the model has events)"
+            self._zguess = None
+        else:
+            self._build()
 
     # -- values ------------------------------------------------------------
     def _scale(self, j):
@@ -365,6 +382,11 @@ class Trajectory:
                 h = 1e-3
                 J = np.empty((len(yv), k))
                 for j in range(k):
+                    kind, col = self._where[j]
+                    if kind == "y":  # a sensor offset: linear, its column moves with it
+                        J[:, j] = 0.0
+                        J[col * n:(col + 1) * n, j] = self.scale[j]
+                        continue
                     step = theta.copy()
                     step[j] += h
                     J[:, j] = (self._values(step) - yv) / h
@@ -379,6 +401,8 @@ class Trajectory:
         return Prediction(self.t, y, theta, jac)
 
     def _values(self, theta):
+        if self.has_events:
+            return self._simulated(theta)
         try:
             with collected() as said:
                 return np.array(self._f(theta, self.p_base, self.x_base,
@@ -391,6 +415,40 @@ class Trajectory:
                                   + (f": {reason}" if reason else "")
                                   + f" ({failure_summary(str(exc))})",
                                   hint="check the parameter values and bounds") from None
+
+
+    def _simulated(self, theta):
+        """The predictions at ``theta`` from the simulator, which locates events; one
+        vector, column by column as the graph of :meth:`_build` gives them."""
+        from ..solver.inputs import Table
+        from ..solver.simulate import Simulator
+        c, info = self.csys, self.csys.info
+        phys = np.asarray(theta, dtype=float) * self.scale
+        p, x0, offsets = self.p_base.copy(), {}, {}
+        for j, (kind, k) in enumerate(self._where):
+            if kind == "p":
+                p[k] = phys[j]
+                p[self._tied[j]] = phys[j]
+            elif kind == "x":
+                x0[info.x_paths[k]] = phys[j]
+            else:
+                offsets[k] = phys[j]
+        params = {path: float(v) for path, v, v0 in zip(info.p_paths, p, info.p_values)
+                  if v != v0}
+        inputs = {path: (float(row[0]) if np.all(row == row[0]) else
+                         Table(self.t, row, "zoh"))
+                  for path, row in zip(info.u_paths, self.u)}
+        sim = self.__dict__.setdefault("_simulator", Simulator(c))
+        with warnings.catch_warnings():
+            # a candidate's bounds or open inputs are the workflow's business, not the
+            # user's: each trial would warn again
+            warnings.simplefilter("ignore")
+            res = sim.simulate(self.t[-1], t0=self.t[0], t=self.t, inputs=inputs,
+                               params=params, x0=x0, rtol=self.rtol, atol=self.atol)
+        rows = []
+        for i, ch in enumerate(self.outputs):
+            rows.append(np.asarray(res[ch.path], dtype=float) * ch.gain + offsets.get(i, 0.0))
+        return np.concatenate(rows)
 
 
 def _index(index, path, what):

@@ -116,6 +116,28 @@ def electric_pump_data(seed=0, t_end=1800.0, step=1.0, noise=True, current_resol
     return frame
 
 
+def fan_cooling_data(seed=0, t_end=400.0, noise=True, **build_kwargs):
+    """The thermo-switched fan loop (``fan_cooling.build(**build_kwargs)``) on its own
+    schedule, sampled every second: a model with events (each fan switch). Engine-out
+    and radiator-out temperatures carry :data:`SENSOR_NOISE`.
+
+    Returns
+    -------
+    pandas.DataFrame: ``time_s, ram_air_kg_s, heat_W, pump_speed_rpm, T_engine_out_K,
+    T_radiator_out_K``
+    """
+    import pandas as pd
+    from ..examples import fan_cooling as fc
+    res = fc.run(system=fc.build(**build_kwargs), t_end=t_end, rtol=1e-9, atol=1e-9)
+    frame = pd.DataFrame({"time_s": res.t, "ram_air_kg_s": res["ram_air"],
+                          "heat_W": res["heat"], "pump_speed_rpm": res["pump_speed"],
+                          "T_engine_out_K": res["engine_out.T"],
+                          "T_radiator_out_K": res["radiator.T"]})
+    if noise:
+        frame = add_noise(frame, ["T_engine_out_K", "T_radiator_out_K"], seed)
+    return frame
+
+
 def coastdown_data(seed=0, t_end=60.0, step=0.05, noise=True, **build_kwargs):
     """The run-down through ``engine_coastdown.build(**build_kwargs)``, measured.
 

@@ -214,6 +214,9 @@ class Workflow:
                      f"than the fits can compute it)")
         self.say(f"calibrating the nominal model of {subject.name}")
         nominal = self.trial("nominal", self.variant(()))
+        if nominal.traj.has_events:
+            self.say(f"  the model declares {len(nominal.variant.csys.info.events)} events: "
+                     f"every fit simulates them, with Jacobians by finite differences")
         out = Discovery(subject, self.meas, self.sigma, self.cal_mask, nominal, nominal,
                         log=self.log, noise_floors=dict(self.noise_floors))
         current = nominal
