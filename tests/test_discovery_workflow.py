@@ -159,6 +159,15 @@ def test_cooling_two_hidden_effects_both_found():
         assert rep["rms_after"][col] <= 1.5 * true_noise(col, frame)
 
 
+def test_electric_pump_own_data_adds_nothing():
+    """Its rounded current sits at its resolution's sigma: nothing to explain."""
+    frame = electric_pump_data(seed=32, t_end=900.0)
+    rep = discover("electric_pump", frame).report
+    assert rep["verdict"] == "no_discrepancy" and rep["added"] == [], rep["log"]
+    assert set(rep["noise_floor"]) == {"current_A"}
+    assert rep["rms_after"]["current_A"] <= 1.2 * rep["noise"]["current_A"]
+
+
 @pytest.mark.slow
 def test_electric_pump_fouled_radiator_with_a_rounded_current():
     """The loop whose PI regulator hides a fouled radiator from the temperature by running
