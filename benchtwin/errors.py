@@ -104,6 +104,12 @@ class OpenInputWarning(UserWarning):
     0 rpm). Connect it, or give it by path in ``inputs=``."""
 
 
+class EventWarning(UserWarning):
+    """A steady state lies past the zero of an event's condition (a thermo-switch's
+    coolant above its switch-on temperature with the switch still off): a run reaching
+    it would have fired that event, so it holds only for the discrete values as given."""
+
+
 class NaNWarning(UserWarning):
     """A result holds NaN values: an expression was evaluated outside its domain (a
     square root or logarithm of a negative number) where the integrator does not look."""

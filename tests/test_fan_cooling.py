@@ -144,3 +144,25 @@ def test_a_relay_lets_the_fan_coast_and_its_diode_keeps_the_contact_voltage_low(
     braked = fan_cooling.run(t_end=400.0, dt=0.01)
     t_off0 = [t for t, label in fan_cooling.switches(braked) if label == "switch off"][0]
     assert np.interp(t_off0 + 3.0, braked.t, braked["motor.rotor.w"]) < 0.05 * w_exact
+
+
+def test_a_steady_state_past_a_switch_threshold_is_warned_of():
+    """In traffic the thermo-switch cycles: with the fan off the steady engine is above
+    T_on, with it on below T_off, so neither is a steady state a run could reach. On the
+    highway the fan stays off below T_on: a steady state, and no warning."""
+    import warnings
+
+    from benchtwin.errors import EventWarning
+    csys = bt.build(fan_cooling.build())
+    traffic = {"ram_air": 0.2, "heat": 25e3, "pump_speed": 2000.0}
+    with pytest.warns(EventWarning, match=r"'switch on' of switch .*switch\.on = 0") as off:
+        hot = bt.steady_state(csys, inputs=traffic)
+    assert hot["engine_out.T"] > fan_cooling.T_ON
+    assert "params={'switch.on': ...}" in str(off[0].message)
+    with pytest.warns(EventWarning, match=r"'switch off' of switch .*switch\.on = 1"):
+        cool = bt.steady_state(csys, inputs=traffic, params={"switch.on": 1.0})
+    assert cool["engine_out.T"] < fan_cooling.T_OFF
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", EventWarning)
+        highway = bt.steady_state(csys, inputs=dict(traffic, ram_air=1.6))
+    assert highway["engine_out.T"] < fan_cooling.T_ON
