@@ -166,3 +166,24 @@ def test_a_steady_state_past_a_switch_threshold_is_warned_of():
         warnings.simplefilter("error", EventWarning)
         highway = bt.steady_state(csys, inputs=dict(traffic, ram_air=1.6))
     assert highway["engine_out.T"] < fan_cooling.T_ON
+
+
+def test_a_run_started_past_a_switch_threshold_is_warned_of():
+    """Started hot with the fan off, the switch-on condition never crosses: the fan stays
+    off until the coolant has cooled below T_on and warmed again. Said at the start; not
+    for a start on the near side, nor for the switch already on."""
+    import warnings
+
+    from benchtwin.errors import EventWarning
+    csys = bt.build(fan_cooling.build())
+    traffic = {"ram_air": 0.2, "heat": 25e3, "pump_speed": 2000.0}
+    hot = {"jacket.T": 380.0, "hot_hose.T": 380.0}
+    with pytest.warns(EventWarning, match=r"t0 = 0 s the run starts past the condition of "
+                                          r"'switch on' of switch .*params=\{'switch\.on'"):
+        res = bt.simulate(csys, 60.0, dt=1.0, inputs=traffic, x0=hot)
+    assert res.events == [] and res["engine_out.T"][0] > fan_cooling.T_ON
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", EventWarning)
+        bt.simulate(csys, 60.0, dt=1.0, inputs=traffic)
+        on = bt.simulate(csys, 60.0, dt=1.0, inputs=traffic, x0=hot, params={"switch.on": 1.0})
+    assert on["switch.y"][0] == fan_cooling.V_FAN  # the switch puts 24 V on the motor

@@ -15,8 +15,8 @@ import casadi as ca
 import numpy as np
 
 from ..components.variables import time as time_symbol
-from ..errors import (BoundWarning, InitializationError, InputError, RebuildWarning,
-                      SimulationError, wrong_kind)
+from ..errors import (BoundWarning, EventWarning, InitializationError, InputError,
+                      RebuildWarning, SimulationError, wrong_kind)
 from .buffers import call_into_numpy
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import check_times, make_signals
@@ -227,6 +227,8 @@ class Simulator:
         x, p, due = self._due_at_start(x, self.s.z_start, p, u_at(grid[0]), grid[0], signals)
         z, report = consistent_initial(self.c, x, self.s.z_start, p, u_at(grid[0]), grid[0])
         z_solved = True  # z solves the algebraic equations at the start of the next span
+        if self.s.events:
+            self._warn_past_at_start(x, z, p, grid[0], signals)
         bps = set()
         for sg in signals:
             bps.update(b for b in sg.breakpoints() if grid[0] < b < grid[-1])
@@ -629,6 +631,32 @@ class Simulator:
                 break
         xe, ze = state_at(hi)
         return 0, i, hi, xe, ze, ga
+
+    def _warn_past_at_start(self, x, z, p, t0, signals):
+        """Warn (:class:`EventWarning`) of events on states whose condition is already past
+        its zero at ``t0`` and whose update would change something: they fire on
+        crossings, so not until it crosses again (a thermo-switch started off in coolant
+        above its switch-on temperature). Not an event whose update is already in effect
+        (a heater started on below its switch-on temperature), nor one without update."""
+        g = self._g(x, z, p, np.array([sg.at(t0) for sg in signals]), t0)
+        timed = set(self.c.time_events)
+
+        def changes(k):
+            x_new, p_new = self._apply_event(k, x, z, p, t0, signals)
+            return not (np.array_equal(x_new, x) and np.array_equal(p_new, p))
+        past = [k for k, d in enumerate(self._directions) if k not in timed
+                and ((d > 0 and g[k] > 0) or (d < 0 and g[k] < 0)) and changes(k)]
+        if not past:
+            return
+        named = "; ".join(f"'{self.s.events[k].label}' of {self.s.events[k].origin} "
+                          f"(condition {g[k]:.3g})" for k in past[:5])
+        sets = [self.s.p_paths[j] for k in past for j in np.atleast_1d(self.c.event_updates[k][0])]
+        warnings.warn(EventWarning(
+            f"at t0 = {t0:g} s the run starts past the condition of {named}: events fire "
+            f"when their condition crosses zero, so not until it crosses again. Start the "
+            f"discrete values as the event would set them"
+            + (f" (params={{{sets[0]!r}: ...}})" if sets else "")
+            + ", or the states on the near side of it"), stacklevel=5)
 
     def _due_at_start(self, x, z, p, u, t0, signals):
         """Fire the time events already due at ``t0``; returns the states and parameters
