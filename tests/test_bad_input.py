@@ -486,3 +486,32 @@ def test_a_steady_state_warns_of_an_inner_input_nothing_drives_too():
     from benchtwin.errors import OpenInputWarning
     with pytest.warns(OpenInputWarning, match=r"in the steady state: pump\.n = 0 rpm"):
         bt.steady_state(_pump_loop(False))
+
+
+@pytest.mark.parametrize("write", ["if", "max", "chained"])
+def test_a_python_if_on_a_variable_is_named_with_the_symbolic_way_to_write_it(write):
+    from benchtwin import THERMAL, Component, der
+    from benchtwin.errors import ModelDefinitionError
+
+    class Switched(Component):
+        def __init__(self, name):
+            super().__init__(name)
+            self.port = self.port("port", THERMAL)
+            self.T = self.variable("T", start=350.0, unit="K")
+
+        def equations(self):
+            if write == "if":
+                q = 1.0 if self.T > 300.0 else 0.0
+            elif write == "max":
+                q = max(self.T - 300.0, 0.0)
+            else:
+                q = 1.0 if 300.0 < self.T < 400.0 else 0.0
+            return [self.port.T == self.T, 10.0 * der(self.T) == self.port.Q_flow + q]
+
+    s = Component("s")
+    # said where the part is placed: its balance check is the first call of equations()
+    with pytest.raises(ModelDefinitionError, match=r"(?s)part: equations\(\) used a symbolic "
+                                                   r"expression where Python needs True.*"
+                                                   r"ca\.if_else") as err:
+        s.part = Switched("part")
+    assert "Traceback" not in str(err.value) and "sx_elem" not in str(err.value)

@@ -90,10 +90,21 @@ def as_equations(items, where):
 
 def own_equations(comp):
     """``comp.equations()`` as :class:`Equation` objects; CasADi's size mismatch inside it
-    (``a == b`` of a 2- and a 3-vector) named by the component."""
+    (``a == b`` of a 2- and a 3-vector) and a symbol used as a Python bool (an ``if`` on a
+    variable) named by the component."""
     try:
         items = comp.equations()
     except RuntimeError as exc:
+        if "truth value" in str(exc):
+            # an ``if``, ``and``/``or``, ``min``/``max`` or a chained comparison on a symbol:
+            # Python asks CasADi for a bool it cannot have before the run
+            raise ModelDefinitionError(
+                f"{comp.label}: equations() used a symbolic expression where Python needs "
+                f"True or False (an `if`, `and`, `or`, `min()`/`max()` or `a < b < c` on a "
+                f"variable or parameter): its value is known only during the run",
+                hint="write the choice into the equation: ca.if_else(T > 300, 1.0, 0.0), "
+                     "ca.fmax(a, b), ca.fmin(a, b); a switch that should happen at an "
+                     "instant is an event (self.event(...))") from None
         if "mismatch" not in str(exc):
             raise
         detail = str(exc).strip().splitlines()[-1].split(": ", 1)[-1]
