@@ -172,35 +172,22 @@ def steady_state(system, inputs=None, params=None, t=0.0, guess=None):
 
 
 def _warn_events_past(csys, state, p, u, t):
-    """Warn (:class:`EventWarning`) of events whose condition the steady state has passed
-    in their direction: the discrete values it was solved with would not have lasted."""
+    """Warn (:class:`EventWarning`) of events the steady state lies past (:func:`events_past`):
+    the discrete values it was solved with would not have lasted."""
     import warnings
 
-    import numpy as np
-
     from ..errors import EventWarning
-    info = csys.info
-    if not info.events:
-        return
-    g = np.array(csys.events(state.x, state.z, p, u, t)).ravel()
-    past = [(i, e, v) for i, (e, v) in enumerate(zip(info.events, g))
-            if (e.direction > 0 and v > 0) or (e.direction < 0 and v < 0)]
+    from .simulate import describe_events_past, events_past
+    past = events_past(csys, state.x, state.z, p, u, t)
     if not past:
         return
-    # the discrete values those events would set, as the steady state has them
-    discretes = {info.p_paths[k]: float(p[k]) for i, _, _ in past
-                 for k in np.atleast_1d(csys.event_updates[i][0])}
-    past = [(e, v) for _, e, v in past]
-    named = "; ".join(f"'{e.label}' of {e.origin} (condition {v:.3g})" for e, v in past[:5])
-    held = ", ".join(f"{k} = {v:g}" for k, v in discretes.items())
+    named, setting = describe_events_past(csys, past, p)
     warnings.warn(EventWarning(
         f"the steady state is past the condition of {named}: a run reaching it would have "
         f"fired {'that event' if len(past) == 1 else 'those events'}, so it holds only for "
-        f"the discrete values it was solved with{' (' + held + ')' if held else ''}. "
-        f"Simulate towards it instead (a switch may cycle, with no steady state at all), or "
-        f"give the discrete values the event would set"
-        + (f" (params={{{next(iter(discretes))!r}: ...}})" if discretes else "")),
-        stacklevel=3)
+        f"the discrete values it was solved with. Simulate towards it instead (a switch may "
+        f"cycle, with no steady state at all), or give the discrete values the event would "
+        f"set{setting}"), stacklevel=3)
 
 
 def _steady_guess(csys, guess):

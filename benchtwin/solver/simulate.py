@@ -633,30 +633,18 @@ class Simulator:
         return 0, i, hi, xe, ze, ga
 
     def _warn_past_at_start(self, x, z, p, t0, signals):
-        """Warn (:class:`EventWarning`) of events on states whose condition is already past
-        its zero at ``t0`` and whose update would change something: they fire on
-        crossings, so not until it crosses again (a thermo-switch started off in coolant
-        above its switch-on temperature). Not an event whose update is already in effect
-        (a heater started on below its switch-on temperature), nor one without update."""
-        g = self._g(x, z, p, np.array([sg.at(t0) for sg in signals]), t0)
-        timed = set(self.c.time_events)
-
-        def changes(k):
-            x_new, p_new = self._apply_event(k, x, z, p, t0, signals)
-            return not (np.array_equal(x_new, x) and np.array_equal(p_new, p))
-        past = [k for k, d in enumerate(self._directions) if k not in timed
-                and ((d > 0 and g[k] > 0) or (d < 0 and g[k] < 0)) and changes(k)]
-        if not past:
-            return
-        named = "; ".join(f"'{self.s.events[k].label}' of {self.s.events[k].origin} "
-                          f"(condition {g[k]:.3g})" for k in past[:5])
-        sets = [self.s.p_paths[j] for k in past for j in np.atleast_1d(self.c.event_updates[k][0])]
-        warnings.warn(EventWarning(
-            f"at t0 = {t0:g} s the run starts past the condition of {named}: events fire "
-            f"when their condition crosses zero, so not until it crosses again. Start the "
-            f"discrete values as the event would set them"
-            + (f" (params={{{sets[0]!r}: ...}})" if sets else "")
-            + ", or the states on the near side of it"), stacklevel=5)
+        """Warn (:class:`EventWarning`) of events on states already past their condition at
+        ``t0`` (:func:`events_past`): they fire on crossings, so not until it crosses
+        again (a thermo-switch started off in coolant above its switch-on temperature)."""
+        u = np.array([sg.at(t0) for sg in signals])
+        past = events_past(self.c, x, z, p, u, t0, skip=self.c.time_events)
+        if past:
+            named, setting = describe_events_past(self.c, past)
+            warnings.warn(EventWarning(
+                f"at t0 = {t0:g} s the run starts past the condition of {named}: events fire "
+                f"when their condition crosses zero, so not until it crosses again. Start "
+                f"the discrete values as the event would set them{setting}, or the states "
+                f"on the near side of it"), stacklevel=5)
 
     def _due_at_start(self, x, z, p, u, t0, signals):
         """Fire the time events already due at ``t0``; returns the states and parameters
@@ -748,6 +736,45 @@ def _constant_linear(exprs, x, z, ins):
     a = sp.csr_matrix((values, (rows, cols)), shape=jac.shape)[keep]
     offset = np.array(ca.evalf(ca.substitute(base, everything, ca.DM.zeros(everything.shape))))
     return ~varying, a[:, :x.numel()], a[:, x.numel():], offset.ravel()[keep][:, None]
+
+
+def events_past(csys, x, z, p, u, t, skip=()):
+    """``[(event index, condition value)]`` of the events whose condition at ``(x, z, p,
+    u, t)`` is past its zero in its direction and whose update would change the states or
+    discrete values there: a point no crossing led to (a thermo-switch off above its
+    switch-on temperature). Not an event without update, nor one whose update is already
+    in effect (a heater started on below its switch-on temperature); not those ``skip``
+    (time events, which the start catches up)."""
+    if not csys.info.events:
+        return []
+    g = np.array(csys.events(x, z, p, u, t)).ravel()
+    skip = set(skip)
+    out = []
+    for k, e in enumerate(csys.info.events):
+        if k in skip or not ((e.direction > 0 and g[k] > 0) or (e.direction < 0 and g[k] < 0)):
+            continue
+        pk, xk, f = csys.event_updates[k]
+        new_p, new_x = (np.array(v).ravel() for v in f(x, z, p, u, t))
+        if not (np.array_equal(new_p, np.asarray(p)[pk]) and
+                np.array_equal(new_x, np.asarray(x)[xk])):
+            out.append((k, float(g[k])))
+    return out
+
+
+def describe_events_past(csys, past, p=None):
+    """``(names, setting)`` for messages on :func:`events_past`'s events: "'switch on' of
+    switch (condition 54.3)", and how to set the discrete values they would change,
+    with their values in ``p`` if given ("switch.on = 0; params={'switch.on': ...}")."""
+    info = csys.info
+    named = "; ".join(f"'{info.events[k].label}' of {info.events[k].origin} "
+                      f"(condition {v:.3g})" for k, v in past[:5])
+    paths = list(dict.fromkeys(info.p_paths[j] for k, _ in past
+                               for j in np.atleast_1d(csys.event_updates[k][0])))
+    if not paths:
+        return named, ""
+    held = "" if p is None else ", ".join(
+        f"{path} = {float(p[info.p_paths.index(path)]):g}" for path in paths) + "; "
+    return named, f" ({held}params={{{paths[0]!r}: ...}})"
 
 
 def _distinct_bounds(bounds, exprs):
