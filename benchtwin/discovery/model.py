@@ -438,7 +438,9 @@ class Trajectory:
         inputs = {path: (float(row[0]) if np.all(row == row[0]) else
                          Table(self.t, row, "zoh"))
                   for path, row in zip(info.u_paths, self.u)}
-        sim = self.__dict__.setdefault("_simulator", Simulator(c))
+        sim = self.__dict__.get("_simulator")
+        if sim is None:
+            sim = self._simulator = Simulator(c)
         with warnings.catch_warnings():
             # a candidate's bounds or open inputs are the workflow's business, not the
             # user's: each trial would warn again

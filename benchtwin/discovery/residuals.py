@@ -32,7 +32,9 @@ WHITE_ALPHA = 1e-3
 #: record) cannot be matched closer than the integrator's accuracy, and weighted by a
 #: sigma of 1e-12 its last 1e-7 of solver error outweighed every noisy column (the
 #: electric-pump loop's noise-free current made the workflow adopt a sensor offset
-#: and an unnamed term that were not there)
+#: and an unnamed term that were not there). 100: the record and the fit, both integrated
+#: at rtol 1e-7, differed by 12 rtol of the current's largest reading (4e-5 of 35 A);
+#: at 10 that residual was not white and read as a discrepancy
 ACCURACY_FLOOR = 100.0
 
 
