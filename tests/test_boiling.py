@@ -134,3 +134,25 @@ def test_a_steady_state_past_the_boiling_point_warns_as_a_run_does():
         warnings.simplefilter("error", BoundWarning)
         cool = bt.steady_state(system, inputs=dict(inputs, heat=20e3))
     assert cool["jacket.boiling_margin"] > 0
+
+
+def test_a_pump_reports_its_suction_head_margin_and_warns_when_it_cavitates():
+    """NPSH available minus required: (suction pressure - vapour pressure at the inlet
+    temperature) / (rho g) - NPSH_r. The benchmark's tank at 1.5 bar leaves the pump
+    about 12 m at 343 K; an open tank (1 bar) with 363 K coolant and 8 m required
+    cavitates."""
+    md = cooling_loop.BOILING_COOLANT
+    res = _run(40e3, 1.0)
+    T_in = res.final("return_hose.T")  # the pump draws the return hose's coolant
+    available = (res.final("pump.port_a.p") - md.p_sat(T_in)) / (md.rho() * 9.81)
+    assert res.final("pump.NPSH_margin") == pytest.approx(available, rel=1e-9)
+    assert 10.0 < available < 15.0
+    assert "pump.NPSH_r" in bt.build(cooling_loop.build(medium=md)).info.p_paths
+    # no boiling line, no NPSH parameter either: models that do not ask are unchanged
+    assert "pump.NPSH_r" not in bt.build(cooling_loop.build()).info.p_paths
+    open_tank = cooling_loop.build(medium=md, **{"tank.p": 1.0e5, "pump.NPSH_r": 8.0})
+    with pytest.warns(BoundWarning, match=r"pump\.NPSH_margin = -[0-9.]+ .*the pump "
+                                          r"cavitates"):
+        hot = bt.steady_state(open_tank, inputs={"heat": 40e3, "pump_speed": 2500.0,
+                                                 "air_mass_flow": 0.45})
+    assert hot["pump.NPSH_margin"] < 0

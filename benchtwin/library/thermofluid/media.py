@@ -54,7 +54,8 @@ class Medium:
         its lowest pressure (a pipe's, radiator's or jacket's lower port pressure, a
         MixingVolume's one pressure; a HeatExchanger has ``boiling_margin_1`` and
         ``_2``), bounded below by 0: a run where the coolant boils warns
-        (``BoundWarning``) naming the volume and the time. None (default): no
+        (``BoundWarning``) naming the volume and the time; every pump has an
+        ``NPSH_margin`` (m) against cavitation, with its ``NPSH_r``. None (default): no
         saturation line, and no margins.
 
     Examples

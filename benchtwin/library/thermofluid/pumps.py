@@ -14,6 +14,8 @@ a few hundred watts against tens of kilowatts, is not put into the coolant.
 
 import math
 
+import casadi as ca
+
 from ...components import ROTATIONAL
 from .interfaces import V_FLOW_SMALL, PartialTwoPort, smooth_abs
 from .media import WATER_GLYCOL
@@ -28,7 +30,7 @@ class _PumpLaw(PartialTwoPort):
     partial = True
 
     def __init__(self, name, *, H0, n0, kH, a1=0.0, eta=0.7, medium=WATER_GLYCOL,
-                 V_flow_small=V_FLOW_SMALL, allow_flow_reversal=True):
+                 V_flow_small=V_FLOW_SMALL, allow_flow_reversal=True, NPSH_r=0.0):
         super().__init__(name, medium, allow_flow_reversal)
         self.H0 = self.parameter("H0", H0, unit="m", min=0.0, max=1e4,
                                  description="shut-off head at n0")
@@ -46,15 +48,26 @@ class _PumpLaw(PartialTwoPort):
         self.head = self.variable("head", unit="m", nominal=10.0, description="head p_b - p_a")
         self.P_shaft = self.variable("P_shaft", unit="W", nominal=100.0,
                                      description="shaft power (hydraulic power / eta)")
+        self.NPSH_margin = None
+        if medium.boils:
+            # with a boiling line the suction side can cavitate: NPSH available minus
+            # required, bounded by 0 so that a run where the pump cavitates warns
+            self.NPSH_r = self.parameter("NPSH_r", NPSH_r, unit="m", min=0.0, max=1e3,
+                                         description="net positive suction head required")
+            self.NPSH_margin = self.variable(
+                "NPSH_margin", start=5.0, unit="m", nominal=1.0, min=0.0,
+                description="net positive suction head available minus required: (suction "
+                            "pressure - vapour pressure) / (rho g) - NPSH_r (below 0 the "
+                            "pump cavitates, which the model does not resolve)")
 
     def speed_rpm(self):
         raise NotImplementedError
 
     def equations(self):
-        rho = self.medium.rho(None if self.medium.constant_density
-                              else self.medium.T(self.inlet_h()))
+        md = self.medium
+        rho = md.rho(None if md.constant_density else md.T(self.inlet_h()))
         Q, r = self.V_flow, self.speed_rpm() / self.n0
-        return PartialTwoPort.equations(self) + self.isenthalpic() + [
+        eqs = PartialTwoPort.equations(self) + self.isenthalpic() + [
             self.V_flow == self.m_flow / rho,
             # head curve with affinity scaling
             self.head == self.H0 * r * r - self.a1 * Q * r
@@ -62,6 +75,12 @@ class _PumpLaw(PartialTwoPort):
             -self.dp == rho * G_N * self.head,
             self.P_shaft * self.eta == -self.dp * Q,
         ]
+        if self.NPSH_margin is not None:
+            # the suction side is the lower pressure, whichever way the coolant flows
+            suction = ca.fmin(self.port_a.p, self.port_b.p)
+            eqs.append(self.NPSH_margin == (suction - md.p_sat(md.T(self.inlet_h())))
+                       / (rho * G_N) - self.NPSH_r)
+        return eqs
 
 
 class Pump(_PumpLaw):
@@ -82,8 +101,14 @@ class Pump(_PumpLaw):
     medium : Medium
     allow_flow_reversal : bool
         False: flow only from port_a to port_b (see :class:`.interfaces.PartialTwoPort`).
+    NPSH_r : float, m, [0, 1e3]
+        Net positive suction head the pump requires (default 0: cavitation margin to the
+        vapour pressure itself). Only with a medium that has a boiling line
+        (``Medium(water_mole_fraction=...)``), which gives the pump ``NPSH_margin``.
 
-    Variables: ``V_flow`` (m3/s), ``head`` (m), ``P_shaft`` (W), ``dp`` (Pa).
+    Variables: ``V_flow`` (m3/s), ``head`` (m), ``P_shaft`` (W), ``dp`` (Pa); with a
+    boiling medium ``NPSH_margin`` (m): ``(p_suction - p_sat(T_in)) / (rho g) - NPSH_r``,
+    bounded below by 0, so a run where the pump cavitates warns.
     """
 
     def __init__(self, name, **kw):

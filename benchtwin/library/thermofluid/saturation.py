@@ -58,12 +58,18 @@ def water_saturation_temperature(p):
 
 def water_saturation_pressure(T):
     """Water's vapour pressure (Pa) at temperature ``T`` (K), IAPWS-IF97 eq. 30, for
-    273.15 K <= T <= 647.096 K (numbers or CasADi expressions).
+    273.15 K <= T <= 647.096 K, ``T`` clipped to that range (numbers or CasADi
+    expressions).
 
     >>> round(water_saturation_pressure(500.0) / 1e6, 8)  # IAPWS-IF97 table 35
     2.63889776
     """
     n1, n2, n3, n4, n5, n6, n7, n8, n9, n10 = _N
+    # clipped to the line (a cold start below 0 degC reads the triple point's pressure)
+    if isinstance(T, (ca.SX, ca.MX)):
+        T = ca.fmin(ca.fmax(T, 273.15), T_CRITICAL)
+    else:
+        T = min(max(float(T), 273.15), T_CRITICAL)
     theta = T + n9 / (T - n10)
     a = theta * theta + n1 * theta + n2
     b = n3 * theta * theta + n4 * theta + n5
