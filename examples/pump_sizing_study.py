@@ -23,7 +23,9 @@ properties), so every saturated case draws the same power.
 The coolant carries 50/50 water-glycol's boiling line, so each case also
 reports its least boiling margin (``boiling_margin_K``: the boiling
 temperature at a volume's lower port pressure minus its temperature, over
-every volume and the whole run). The pump lifts the jacket above the tank's
+every volume and the whole run) and the pump's least suction-head margin
+(``NPSH_margin_m``, with no NPSH required given: its margin to the vapour
+pressure). The pump lifts the jacket above the tank's
 1.5 bar, so the coolant boils first where the pressure is lowest: in the
 worst corner the return hose, not the hotter jacket, passes its boiling point,
 and that case also warns (``BoundWarning``). ``main()`` prints the share of
@@ -70,9 +72,14 @@ def boiling_margin(res):
     return float(min(np.min(res[p]) for p in res.paths if p.endswith(".boiling_margin")))
 
 
+def npsh_margin(res):
+    """The pump's least suction-head margin over the run (m): below 0 it cavitates."""
+    return float(np.min(res["pump.NPSH_margin"]))
+
+
 METRICS = {"T_engine_out_K": "engine_out.T", "voltage_V": "driver.v",
            "electric_power_W": electric_power, "pump_speed_rpm": pump_speed,
-           "boiling_margin_K": boiling_margin}
+           "boiling_margin_K": boiling_margin, "NPSH_margin_m": npsh_margin}
 
 
 def build(**overrides):
@@ -149,11 +156,13 @@ def main():
     worst = results.loc[results["T_engine_out_K"].idxmax()]
     over = int((results["T_engine_out_K"] > T_LIMIT).sum())
     boiling = int((results["boiling_margin_K"] < 0).sum())
+    cavitating = int((results["NPSH_margin_m"] < 0).sum())
     # the coolant boils only where the drive has run out of voltage
     assert not np.any(held["boiling_margin_K"] < 0), held["boiling_margin_K"]
     print(f"the drive holds {T_SET} K in {len(held)} of {len(results)} service cases, "
           f"{over} run past the {T_LIMIT} K limit, {boiling} boil somewhere "
-          f"(least margin {results['boiling_margin_K'].min():.1f} K); "
+          f"(least margin {results['boiling_margin_K'].min():.1f} K), {cavitating} "
+          f"cavitate (least NPSH margin {results['NPSH_margin_m'].min():.1f} m); "
           f"worst: {worst['T_engine_out_K']:.1f} K at {worst['heat'] / 1e3:.0f} kW, "
           f"{worst['air_mass_flow']:.2f} kg/s of air at {worst['ambient.T']:.0f} K, "
           f"UA {worst['radiator.UA']:.0f} W/K; plot in pump_sizing_study.png")

@@ -72,3 +72,9 @@ def test_the_boiling_margin_is_the_least_over_every_volume_and_the_run(results):
     # cool cases keep a margin of tens of kelvin: the loop is pressurized to 1.5 bar
     held = results[~results["saturated"]]
     assert np.all(held["boiling_margin_K"] > 20.0)
+    # the pump draws the return hose's coolant at the tank's pressure, which is that
+    # hose's lower port pressure: with no NPSH required it cavitates only where the
+    # return hose boils
+    cavitating = results["NPSH_margin_m"] < 0
+    assert not np.any(cavitating & (results["boiling_margin_K"] >= 0))
+    assert np.all(held["NPSH_margin_m"] > 5.0)
