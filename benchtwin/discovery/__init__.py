@@ -34,9 +34,10 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     Parameters
     ----------
     system : str or module
-        A bundled example name (``"cooling_loop"``, ``"engine_coastdown"``),
-        the path of a Python file following the example convention, or an
-        example module.
+        A bundled example name (``"cooling_loop"``, ``"electric_pump"``,
+        ``"engine_coastdown"`` have discovery profiles; ``"fan_cooling"``, a model
+        with events, is fitted through the simulator), the path of a Python file
+        following the example convention, or an example module.
     data : str or pandas.DataFrame
         Measured data: a ``time_s`` column, the system's input columns and
         measured columns (matched to model variables; see :mod:`.subject`).
@@ -59,8 +60,10 @@ def discover(system, data, mapping=None, holdout=0.2, profile=None, verbose=Fals
     -------
     Discovery
         With ``.report`` the REPORT.json content as a dict (``verdict``,
-        ``added``, ``rms_before``, ``rms_after``, ``noise``, ``windows``,
-        ``candidates``, ``effects``...).
+        ``added``, ``rms_before``, ``rms_after``, ``noise``, ``noise_floor``,
+        ``windows``, ``candidates``, ``effects``...). A column without measurable
+        noise is weighted by its resolution or the fits' accuracy, named in
+        ``noise_floor``.
     """
     from ..io.examples import example_name, load_example
     from .data import header
