@@ -41,18 +41,22 @@ MOTOR = dict(Ra=0.05, La=2e-4, k=0.05, J=2e-3, d=2e-5)
 T_END = 1800.0              # s
 
 
-def build(T_set=T_SET, medium=COOLANT, **overrides):
+def build(T_set=T_SET, medium=COOLANT, thermostat=False, hose_heat_loss=False, UA_hose=5.0,
+          **overrides):
     """The loop with its electric pump; top-level inputs ``heat`` (W),
     ``air_mass_flow`` (kg/s) and ``T_set`` (K, the regulator's setpoint, start ``T_set``).
 
     ``medium``: the coolant (``cooling_loop.BOILING_COOLANT`` gives every volume a
-    boiling margin). ``**overrides``: parameter values by path (``"motor.armature.R"``
-    or ``motor__armature__R``), as in :func:`cooling_loop.build`.
+    boiling margin). ``thermostat``, ``hose_heat_loss``, ``UA_hose``: as in
+    :func:`cooling_loop.build` (the discovery catalogue's effects use them).
+    ``**overrides``: parameter values by path (``"motor.armature.R"`` or
+    ``motor__armature__R``), as in :func:`cooling_loop.build`.
     """
     s = Component("electric_pump")
     # the benchmark's circuit around a pump on a shaft
     cooling_loop.add_circuit(s, ShaftPump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6,
-                                          medium=medium), medium=medium)
+                                          medium=medium), thermostat=thermostat,
+                             hose_heat_loss=hose_heat_loss, UA_hose=UA_hose, medium=medium)
     s.engine_out = TemperatureSensor("engine_out", medium=medium)
     connect(s.jacket.port_b, s.engine_out.port)
     # the drive: driver -> motor -> pump shaft

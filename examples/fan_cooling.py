@@ -44,10 +44,12 @@ SCHEDULE = [(0.0, 25000.0, 2000.0, 0.15), (1200.0, 40000.0, 3000.0, 1.6)]
 T_END = 1800.0  # s
 
 
-def build(relay=False, **overrides):
+def build(relay=False, thermostat=False, hose_heat_loss=False, UA_hose=5.0, **overrides):
     """The loop with its switched fan; top-level inputs ``heat`` (W), ``pump_speed``
     (rpm) and ``ram_air`` (kg/s). ``**overrides``: parameter values by path
-    (``"switch.u_high"`` or ``switch__u_high``), as in :func:`cooling_loop.build`.
+    (``"switch.u_high"`` or ``switch__u_high``), as in :func:`cooling_loop.build`;
+    ``thermostat``, ``hose_heat_loss``, ``UA_hose`` as there too (the discovery
+    catalogue's effects use them).
 
     ``relay=True``: the thermo-switch works a relay (:class:`Switch`) between a 24 V
     supply and the motor, with a freewheeling diode across the motor, instead of the
@@ -56,7 +58,8 @@ def build(relay=False, **overrides):
     """
     s = Component("fan_cooling")
     cooling_loop.add_circuit(s, Pump("pump", H0=14.0, n0=3000.0, kH=1.5e6, eta=0.6,
-                                     medium=COOLANT))
+                                     medium=COOLANT), thermostat=thermostat,
+                             hose_heat_loss=hose_heat_loss, UA_hose=UA_hose)
     s.engine_out = TemperatureSensor("engine_out", medium=COOLANT)
     connect(s.jacket.port_b, s.engine_out.port)
     # fan behind the radiator: its air adds to the ram air

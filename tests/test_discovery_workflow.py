@@ -217,6 +217,32 @@ def test_a_fouled_radiator_is_named_behind_a_cycling_fan():
         assert rep["rms_after"][col] <= 1.2 * 0.15
 
 
+ELECTRIC_PUMP_CASES = [
+    # opening earlier than the catalogue's thermostat, which the fit starts from
+    ("thermostat", {"thermostat": True, "thermostat.T_open": 350.0},
+     {"thermostat.T_open": 350.0}),
+    ("pipe_heat_loss", {"hose_heat_loss": True, "UA_hose": 30.0}, {"hot_hose.UA": 30.0}),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("effect, hidden, truth", ELECTRIC_PUMP_CASES,
+                         ids=[c[0] for c in ELECTRIC_PUMP_CASES])
+def test_electric_pump_effect_named(effect, hidden, truth):
+    """The catalogue's thermostat and hose heat loss attach to the electric-pump loop as
+    to the belt-driven one, behind a regulator that hides them from the temperature."""
+    frame = electric_pump_data(seed=33, t_end=900.0, **hidden)
+    rep = discover("electric_pump", frame).report
+    assert rep["verdict"] == "explained", rep["log"]
+    assert rep["added"] == [effect]
+    found = {p["path"]: p for p in rep["effects"][0]["parameters"]}
+    for path, value in truth.items():
+        lo, hi = found[path]["ci95"]
+        assert lo - 0.1 < value < hi + 0.1
+    for col in ("T_engine_out_K", "T_radiator_out_K", "flow_m3_s"):
+        assert rep["rms_after"][col] <= 1.5 * true_noise(col, frame)
+
+
 @pytest.mark.slow
 @full
 def test_cooling_full_record_fouled_radiator():
