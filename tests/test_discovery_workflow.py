@@ -217,6 +217,19 @@ def test_a_fouled_radiator_is_named_behind_a_cycling_fan():
         assert rep["rms_after"][col] <= 1.2 * 0.15
 
 
+@pytest.mark.slow
+@full
+def test_a_fouled_radiator_behind_the_fan_with_the_uncertain_block_over_600_s():
+    """Ten fan cycles and the cooling profile's two uncertain block parameters: found
+    with the fit started from one on the record's first third (242 s here)."""
+    from benchtwin.discovery.systems import cooling_loop_profile
+    from benchtwin.examples import fan_cooling
+    frame = fan_cooling_data(seed=42, t_end=600.0, **{"radiator.UA": 1200.0})
+    rep = discover("fan_cooling", frame, profile=cooling_loop_profile(fan_cooling)).report
+    assert rep["verdict"] == "explained", rep["log"]
+    assert rep["added"] == ["radiator_fouling"]
+
+
 ELECTRIC_PUMP_CASES = [
     # opening earlier than the catalogue's thermostat, which the fit starts from
     ("thermostat", {"thermostat": True, "thermostat.T_open": 350.0},

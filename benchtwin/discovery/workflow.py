@@ -84,6 +84,12 @@ class Discovery:
     log: list = field(default_factory=list)
 
 
+#: a model with events is first fitted on this fraction of the record (see
+#: ``Workflow._prefix_start``), when that holds at least PREFIX_MIN_SAMPLES samples
+PREFIX_FRACTION = 1.0 / 3.0
+PREFIX_MIN_SAMPLES = 60
+
+
 class Workflow:
     """Runs the iteration on one subject and one measurement.
 
@@ -165,7 +171,8 @@ class Workflow:
         # effects whose sensitivities failed once go straight to finite differences
         if any(e.id in self.fd_effects for e in variant.effects):
             traj.jacobian_method = "finite differences (sensitivities failed)"
-        fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask)
+        fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask,
+                        theta0=self._prefix_start(traj, variant, U, free))
         pred = fit.prediction
         ana = analyse(self.meas.t, self.meas.outputs, pred.y, self.sigma, self.meas.inputs,
                       floored=self.noise_floors)
@@ -181,6 +188,30 @@ class Workflow:
         self.say(f"  {label:32s} BIC {fit.bic:12.1f}  chi2/n {fit.chi2 / fit.n:8.3f}  "
                  f"k {fit.k}  it {fit.iterations:2d}  {tr.seconds:5.1f} s")
         return tr
+
+    def _prefix_start(self, traj, variant, U, free):
+        """Start values for a model with events, from a fit on the record's first
+        :data:`PREFIX_FRACTION`; None otherwise (the model's values).
+
+        A limit cycle's phase drifts with its parameters, and the drift adds up cycle by
+        cycle: over a long record the misfit has a local minimum for every cycle gained
+        or lost (a fouled radiator behind a cycling fan, 600 s, was not found). Over the
+        first cycles the phase is still near, so that fit lands in the right valley, and
+        the whole record's fit starts from it (continuation in record length)."""
+        if not traj.has_events or not free:
+            return None
+        m = int(len(self.meas.t) * PREFIX_FRACTION)
+        if m < PREFIX_MIN_SAMPLES:
+            return None
+        short = Trajectory(variant.csys, self.meas.t[:m], U[:, :m], self.subject.outputs,
+                           free, rtol=self.rtol, atol=self.rtol * 1e-2)
+        cut = {c: v[:m] for c, v in self.meas.outputs.items()}
+        sigma = {c: np.broadcast_to(np.asarray(v, float), (len(self.meas.t),))[:m]
+                 for c, v in self.sigma.items()}
+        try:
+            return calibrate(short, cut, sigma, self.cal_mask[:m]).theta
+        except Exception:  # noqa: BLE001 -- the whole record's fit starts from the model
+            return None
 
     def _candidate(self, effects, warm, round_):
         e = effects[-1]
