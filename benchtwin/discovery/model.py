@@ -435,12 +435,14 @@ class Trajectory:
                 offsets[k] = phys[j]
         params = {path: float(v) for path, v, v0 in zip(info.p_paths, p, info.p_values)
                   if v != v0}
-        inputs = {path: (float(row[0]) if np.all(row == row[0]) else
-                         Table(self.t, row, "zoh"))
-                  for path, row in zip(info.u_paths, self.u)}
         sim = self.__dict__.get("_simulator")
         if sim is None:
+            # the measured inputs, the same for every theta: made once
+            self._inputs = {path: (float(row[0]) if np.all(row == row[0]) else
+                                   Table(self.t, row, "zoh"))
+                            for path, row in zip(info.u_paths, self.u)}
             sim = self._simulator = Simulator(c)
+        inputs = self._inputs
         with warnings.catch_warnings():
             # a candidate's bounds or open inputs are the workflow's business, not the
             # user's: each trial would warn again

@@ -154,9 +154,9 @@ def warn_open_inputs(paths, given, defaults, units=None, when="", stacklevel=4):
                       for p, d in open_inputs[:5])
     more = f" and {len(open_inputs) - 5} more" if len(open_inputs) > 5 else ""
     warnings.warn(OpenInputWarning(
-        f"inputs connected to nothing and given no value hold their start value "
-        f"{when}: {named}{more}. Connect them, or give them by path in "
-        f"inputs={{{open_inputs[0][0]!r}: ...}}".replace("  ", " ")), stacklevel=stacklevel)
+        f"inputs connected to nothing and given no value hold their start value"
+        f"{' ' + when if when else ''}: {named}{more}. Connect them, or give them by path "
+        f"in inputs={{{open_inputs[0][0]!r}: ...}}"), stacklevel=stacklevel)
 
 
 def _unit_suffix(unit):

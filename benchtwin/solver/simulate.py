@@ -700,14 +700,7 @@ class Simulator:
                      "named") from None
 
     def _apply_event(self, i, x, z, p, t, signals):
-        pk, xk, f = self.c.event_updates[i]
-        u = np.array([sg.at(t) for sg in signals])
-        newp, newx = f(x, z, p, u, t)
-        p = p.copy()
-        x = x.copy()
-        p[pk] = np.array(newp).ravel()
-        x[xk] = np.array(newx).ravel()
-        return x, p
+        return apply_event(self.c, i, x, z, p, np.array([sg.at(t) for sg in signals]), t)
 
     def _outputs(self, X, Z, P, U, grid):
         n = len(grid)
@@ -738,6 +731,17 @@ def _constant_linear(exprs, x, z, ins):
     return ~varying, a[:, :x.numel()], a[:, x.numel():], offset.ravel()[keep][:, None]
 
 
+def apply_event(csys, i, x, z, p, u, t):
+    """States and parameters after event ``i``'s update at ``(x, z, p, u, t)`` (copies)."""
+    pk, xk, f = csys.event_updates[i]
+    newp, newx = f(x, z, p, u, t)
+    p = np.array(p, dtype=float)
+    x = np.array(x, dtype=float)
+    p[pk] = np.array(newp).ravel()
+    x[xk] = np.array(newx).ravel()
+    return x, p
+
+
 def events_past(csys, x, z, p, u, t, skip=()):
     """``[(event index, condition value)]`` of the events whose condition at ``(x, z, p,
     u, t)`` is past its zero in its direction and whose update would change the states or
@@ -753,10 +757,8 @@ def events_past(csys, x, z, p, u, t, skip=()):
     for k, e in enumerate(csys.info.events):
         if k in skip or not ((e.direction > 0 and g[k] > 0) or (e.direction < 0 and g[k] < 0)):
             continue
-        pk, xk, f = csys.event_updates[k]
-        new_p, new_x = (np.array(v).ravel() for v in f(x, z, p, u, t))
-        if not (np.array_equal(new_p, np.asarray(p)[pk]) and
-                np.array_equal(new_x, np.asarray(x)[xk])):
+        new_x, new_p = apply_event(csys, k, x, z, p, u, t)
+        if not (np.array_equal(new_p, p) and np.array_equal(new_x, x)):
             out.append((k, float(g[k])))
     return out
 

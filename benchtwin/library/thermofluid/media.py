@@ -116,19 +116,20 @@ class Medium:
     def T_sat(self, p):
         """Boiling temperature (K) at pressure ``p`` (Pa): where the water's partial
         vapour pressure ``x_w p_sat,water(T)`` reaches ``p`` (Raoult's law)."""
+        return water_saturation_temperature(p / self._water_fraction())
+
+    def p_sat(self, T):
+        """Vapour pressure (Pa) of the medium's water at ``T`` (K): ``x_w p_sat,water(T)``."""
+        return self._water_fraction() * water_saturation_pressure(T)
+
+    def _water_fraction(self):
+        """``water_mole_fraction``, refused where the medium has no saturation line."""
         if not self.boils:
             raise ModelDefinitionError(
                 f"medium {self.name} has no saturation line",
                 hint="give Medium(..., water_mole_fraction=...) (0.756 for 50/50 "
                      "water-glycol)")
-        return water_saturation_temperature(p / self.water_mole_fraction)
-
-    def p_sat(self, T):
-        """Vapour pressure (Pa) of the medium's water at ``T`` (K): ``x_w p_sat,water(T)``."""
-        if not self.boils:
-            raise ModelDefinitionError(f"medium {self.name} has no saturation line",
-                                       hint="give Medium(..., water_mole_fraction=...)")
-        return self.water_mole_fraction * water_saturation_pressure(T)
+        return self.water_mole_fraction
 
     def replace(self, name=None, **changes):
         """A copy with some properties changed (``WATER_GLYCOL.replace(
