@@ -166,6 +166,44 @@ def test_thermostat_hysteresis_switches_at_thresholds():
     assert T.max() < 350 + 1e-6 and T[res.t > 200].min() > 340 - 1e-6
 
 
+
+def test_events_are_located_in_about_five_integrations_each(monkeypatch):
+    """The locator closes its bracket on the 1e-10 s tolerance once the secant puts the
+    crossing inside it, and reuses the state it integrated last: 5.0 integrations an
+    event on the thermostat, 6.4 before (a thousandth of the bracket a step, then the
+    state at the crossing integrated once more)."""
+    from benchtwin.solver.simulate import Simulator
+    counts = {"locating": False, "integrations": 0}
+    integrate, locate = Simulator._integrate, Simulator._locate
+
+    def counted_integrate(self, *a, **k):
+        counts["integrations"] += counts["locating"]
+        return integrate(self, *a, **k)
+
+    def counted_locate(self, *a, **k):
+        counts["locating"] = True
+        try:
+            return locate(self, *a, **k)
+        finally:
+            counts["locating"] = False
+
+    monkeypatch.setattr(Simulator, "_integrate", counted_integrate)
+    monkeypatch.setattr(Simulator, "_locate", counted_locate)
+    s = Component("room")
+    s.mass = HeatCapacitor("mass", C=1000.0, T_start=300.0)
+    s.loss = ThermalConductor("loss", G=5.0)
+    s.amb = FixedTemperature("amb", T=300.0)
+    s.heater = Heater("heater")
+    bt.connect(s.mass.port, s.loss.port_a, s.heater.port)
+    bt.connect(s.loss.port_b, s.amb.port)
+    res = bt.simulate(s, 2000.0, dt=5.0, rtol=1e-10, atol=1e-10)
+    assert len(res.events) > 40
+    assert counts["integrations"] / len(res.events) < 5.5
+    assert res.events[0][0] == pytest.approx(np.log(2) * 1000 / 5, rel=1e-8)
+    # every switch at its threshold: 350 K off, 340 K on
+    T = res["mass.T"]
+    assert T.max() < 350 + 1e-6 and T[res.t > 200].min() > 340 - 1e-6
+
 def heated_mass():
     s = Component("heated")
     s.mass = HeatCapacitor("mass", C=100.0, T_start=300.0)

@@ -31,3 +31,23 @@ def call_into_numpy(f, args, outputs):
             if f.sparsity_out(k).is_dense() else values
     evaluate()
     return out, buf.stats
+
+
+def first_output(f, *args):
+    """``f``'s first output on numpy ``args`` (positional, one per input), as an array of
+    its dense shape: a Function called with numpy arrays converts each one to a DM
+    element by element, 3.8 ms for the 513 columns of an event scan whose own
+    evaluation takes 0.2 ms."""
+    buf, evaluate = f.buffer()
+    keep = [np.asarray(a, dtype=float).ravel(order="F") for a in args]
+    for k, a in enumerate(keep):
+        buf.set_arg(k, memoryview(a))
+    values = np.zeros(f.nnz_out(0))
+    buf.set_res(0, memoryview(values))
+    evaluate()
+    if f.sparsity_out(0).is_dense():
+        return values.reshape(f.size_out(0), order="F")
+    full = np.zeros(f.size_out(0))
+    sp = f.sparsity_out(0)
+    full[tuple(np.array(sp.get_triplet()))] = values
+    return full

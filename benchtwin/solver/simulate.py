@@ -17,7 +17,7 @@ import numpy as np
 from ..components.variables import time as time_symbol
 from ..errors import (BoundWarning, EventWarning, InitializationError, InputError,
                       RebuildWarning, SimulationError, wrong_kind)
-from .buffers import call_into_numpy
+from .buffers import call_into_numpy, first_output
 from .initialize import algebraic_solver, consistent_initial
 from .inputs import check_times, make_signals
 from .messages import collected, failure_summary, name_rows, solver_reason
@@ -553,7 +553,7 @@ class Simulator:
         return np.zeros((0, len(pts) - 1)), zs
 
     def _g(self, x, z, p, u, t):
-        return np.array(self.c.events(x, z, p, u, t)).ravel()
+        return first_output(self.c.events, x, z, p, u, [t]).ravel()
 
     def _first_crossing(self, pts, x0, z0, xs, zs, p, ua, ub, rtol, atol):
         if not self.s.events:
@@ -588,15 +588,15 @@ class Simulator:
         and inputs ``us`` and at times ``ts``, one mapped call."""
         n = len(ts)
         P = np.repeat(np.asarray(p, dtype=float).reshape(-1, 1), n, axis=1)
-        return np.array(self.c.event_map(n)(xs, zs, P, us, np.reshape(ts, (1, -1))))
+        return first_output(self.c.event_map(n), xs, zs, P, us, ts)
 
     def _locate(self, ta, tb, xa, za, ga, gb, crossed, p, ua, ub, t_span0, span, rtol, atol):
-        """Illinois iteration on the earliest crossing in (ta, tb]."""
+        """Illinois iteration on the earliest crossing in (ta, tb], to a bracket of
+        ``1e-10 * max(1, |tb|)`` s; the state returned is the one just past it."""
         def state_at(tt):
             if tt <= ta:
                 return xa, za
             pts = np.array([ta, tt])
-            uu = lambda s: ua + (s - t_span0) / span * (ub - ua)  # noqa: E731
             xs, zs = self._integrate(pts, xa, za, p, uu(ta), uu(tt), rtol, atol, None, None)
             return xs[:, -1], zs[:, -1]
 
@@ -605,10 +605,23 @@ class Simulator:
         lo, hi, glo, ghi = ta, tb, ga[i], gb[i]
         side = 0
         tol = 1e-10 * max(1.0, abs(tb))
+        last = (None, None, None)  # the last point integrated: (t, x, z)
         for _ in range(100):
-            tm = hi - ghi * (hi - lo) / (ghi - glo) if ghi != glo else 0.5 * (lo + hi)
-            tm = min(max(tm, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
+            if ghi == glo:
+                tm = 0.5 * (lo + hi)
+            else:
+                root = hi - ghi * (hi - lo) / (ghi - glo)  # the secant's
+                if root - lo < 0.5 * tol:
+                    # the crossing lies within half the tolerance of an end: a point
+                    # just inside the tolerance from that end closes the bracket (the
+                    # clamped step below would take a thousandth of it, time and again)
+                    tm = lo + 0.999 * tol
+                elif hi - root < 0.5 * tol:
+                    tm = hi - 0.999 * tol
+                else:
+                    tm = min(max(root, lo + 1e-3 * (hi - lo)), hi - 1e-3 * (hi - lo))
             xm, zm = state_at(tm)
+            last = (tm, xm, zm)
             gm = self._g(xm, zm, p, uu(tm), tm)
             crosses = _crossing(ga, gm, self._directions)
             earlier = [k for k in crossed if crosses[k]]
@@ -629,7 +642,8 @@ class Simulator:
                 side = 1
             if hi - lo < tol:
                 break
-        xe, ze = state_at(hi)
+        # the state just past the crossing: the last one integrated, unless that fell short
+        xe, ze = last[1:] if last[0] == hi else state_at(hi)
         return 0, i, hi, xe, ze, ga
 
     def _warn_past_at_start(self, x, z, p, t0, signals):
@@ -706,7 +720,7 @@ class Simulator:
         n = len(grid)
         F = self.c.output_map(n)
         Uin = U if U.size else np.zeros((0, n))
-        Y = F(X, Z, P, Uin, grid.reshape(1, -1)).full()
+        Y = first_output(F, X, Z, P, Uin, grid)
         return np.vstack([Y.reshape(-1, n), Uin, P])
 
 
@@ -751,7 +765,7 @@ def events_past(csys, x, z, p, u, t, skip=()):
     (time events, which the start catches up)."""
     if not csys.info.events:
         return []
-    g = np.array(csys.events(x, z, p, u, t)).ravel()
+    g = first_output(csys.events, x, z, p, u, [t]).ravel()
     skip = set(skip)
     out = []
     for k, e in enumerate(csys.info.events):
