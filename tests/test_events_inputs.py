@@ -274,6 +274,41 @@ def test_a_run_from_a_later_start_sees_the_switches_already_due(t0):
     assert times == [t0] * (2 + (t0 >= 6.0)) + ([6.0] if t0 < 6.0 <= t0 + 4.0 else [])
 
 
+
+class SwitchAt(Component):
+    """A heater switched by a time event of either direction (``event()``'s default):
+    ``on`` goes to 1 at ``t_on`` (from below) and back to 0 at ``t_off``."""
+
+    def __init__(self, name, t_on, t_off):
+        super().__init__(name)
+        self.y = self.output("y", unit="W")
+        self.on = self.discrete("on", 0.0)
+        self.event(bt.time - t_on, update={self.on: 1.0}, label="on")
+        self.event(t_off - bt.time, update={self.on: 0.0}, label="off")
+
+    def equations(self):
+        return [self.y == 1000.0 * self.on]
+
+
+@pytest.mark.parametrize("t0, on_at_start", [(0.0, False), (3.0, True), (8.0, False)])
+def test_a_later_start_catches_up_time_events_of_either_direction(t0, on_at_start):
+    # on at 2 s, off at 6 s, both declared without a direction: a run from t0 = 3 once
+    # started with the heater off and never switched it on
+    s = heated_mass()
+    s.switch = SwitchAt("switch", t_on=2.0, t_off=6.0)
+    bt.connect(s.switch.y, s.heat.Q_flow)
+    res = bt.simulate(s, t0 + 6.0, t0=t0, dt=0.5, rtol=1e-10, atol=1e-10)
+    expected = np.where((res.t >= 2.0) & (res.t < 6.0), 1000.0, 0.0)
+    np.testing.assert_allclose(res["switch.y"], expected)
+    assert (res["switch.y"][0] > 0) == on_at_start
+    labels = [label for _, _, label in res.events]
+    if t0 == 0.0:
+        assert [t for t, _, _ in res.events] == [2.0, 6.0] and labels == ["on", "off"]
+    elif t0 == 3.0:
+        assert res.events[0][0] == 3.0 and labels == ["on", "off"]
+    else:  # both past at 8 s: caught up at t0, off again
+        assert all(t == 8.0 for t, _, _ in res.events) and labels[-1] == "off"
+
 def test_a_step_at_t0_zero_is_in_effect_without_an_event():
     from benchtwin.library.control import Step
     s = heated_mass()

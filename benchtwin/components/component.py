@@ -128,6 +128,12 @@ class Event:
         before the event.
     reinit : dict {state symbol: SX}
         New values of states.
+
+    A condition on time and parameters only (a switch at a given time) is caught up
+    at the start of a run from a later ``t0``: with direction +1 where it is at or
+    above zero there, -1 at or below, 0 where it has crossed between t = 0 and t0;
+    each once, in the order they crossed. Conditions on states are not: the states'
+    start values are taken as given.
     """
 
     def __init__(self, condition, direction=0, update=None, reinit=None, label=None):

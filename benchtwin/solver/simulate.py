@@ -667,21 +667,40 @@ class Simulator:
         A step or a table declares its discrete start for a run from t = 0; a run from
         a later ``t0`` (bench data with their own clock) would never see a switch before
         it cross, so each one due is applied here, as often as it is due (a table's
-        every past switch). Events on states (a switch on a temperature) are left to the
-        start values the model was given."""
+        every past switch). An event of direction +1 is due where its condition is at
+        or above zero, -1 at or below; one of either direction (0) where its condition
+        has crossed between t = 0 and a later ``t0`` (its sign at t0 is the other one's,
+        or zero). Events on states (a switch on a temperature) are left to the start
+        values the model was given."""
         fired = []
         if not self.c.time_events:  # the usual case: no condition to evaluate
             return x, p, fired
+        d = self._directions
+        either_way = t0 > 0 and any(d[k] == 0 for k in self.c.time_events)
+        fired_at = {}  # event -> its condition's value when it fired
         for _ in range(10000):
             g = self._g(x, z, p, u, t0)
+            # the conditions at t = 0 with the discrete values as they are now (a time
+            # event's condition reads only time and parameters)
+            g_ref = self._g(x, z, p, u, 0.0) if either_way else None
             due = [k for k in self.c.time_events
-                   if (self._directions[k] > 0 and g[k] >= 0)
-                   or (self._directions[k] < 0 and g[k] <= 0)]
+                   if ((d[k] > 0 and g[k] >= 0) or (d[k] < 0 and g[k] <= 0)
+                       or (d[k] == 0 and g_ref is not None
+                           and (g_ref[k] < 0 <= g[k] or g_ref[k] > 0 >= g[k])))
+                   # fired once already on this very condition: an on and an off event
+                   # both past would otherwise undo each other for ever (a table's next
+                   # switch is a new condition)
+                   and fired_at.get(k) != g[k]]
+            if g_ref is not None:
+                # in the order they crossed, each condition taken as linear in time
+                due.sort(key=lambda k: -g_ref[k] * t0 / (g[k] - g_ref[k])
+                         if g[k] != g_ref[k] else 0.0)
             for k in due:
                 x_new, p_new = self._apply_event(k, x, z, p, t0, signals)
                 if np.array_equal(p_new, p) and np.array_equal(x_new, x):
                     continue  # already in effect (a step at t0 = 0 starts on)
                 x, p = x_new, p_new
+                fired_at[k] = g[k]
                 fired.append((t0, self.s.events[k].origin, self.s.events[k].label))
                 break
             else:
