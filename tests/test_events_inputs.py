@@ -147,7 +147,9 @@ class Heater(Component):
         return [self.port.Q_flow == -self.on * self.P]
 
 
-def test_thermostat_hysteresis_switches_at_thresholds():
+def thermostat_run():
+    """A 1000 J/K mass heated by 500 W between 340 and 350 K, losing 5 W/K to 300 K,
+    over 2000 s."""
     s = Component("room")
     s.mass = HeatCapacitor("mass", C=1000.0, T_start=300.0)
     s.loss = ThermalConductor("loss", G=5.0)
@@ -155,7 +157,11 @@ def test_thermostat_hysteresis_switches_at_thresholds():
     s.heater = Heater("heater")
     bt.connect(s.mass.port, s.loss.port_a, s.heater.port)
     bt.connect(s.loss.port_b, s.amb.port)
-    res = bt.simulate(s, 2000.0, dt=5.0, rtol=1e-10, atol=1e-10)
+    return bt.simulate(s, 2000.0, dt=5.0, rtol=1e-10, atol=1e-10)
+
+
+def test_thermostat_hysteresis_switches_at_thresholds():
+    res = thermostat_run()
     labels = [lab for _, _, lab in res.events]
     assert labels[:4] == ["off", "on", "off", "on"]
     # first switch-off: T(t) = 300 + 100 (1 - exp(-t G/C)) reaches 350 K at t = ln(2) C/G
@@ -164,7 +170,6 @@ def test_thermostat_hysteresis_switches_at_thresholds():
     assert res.events[1][0] - res.events[0][0] == pytest.approx(200 * np.log(50 / 40), rel=1e-7)
     T = res["mass.T"]
     assert T.max() < 350 + 1e-6 and T[res.t > 200].min() > 340 - 1e-6
-
 
 
 def test_events_are_located_in_about_five_integrations_each(monkeypatch):
@@ -189,20 +194,12 @@ def test_events_are_located_in_about_five_integrations_each(monkeypatch):
 
     monkeypatch.setattr(Simulator, "_integrate", counted_integrate)
     monkeypatch.setattr(Simulator, "_locate", counted_locate)
-    s = Component("room")
-    s.mass = HeatCapacitor("mass", C=1000.0, T_start=300.0)
-    s.loss = ThermalConductor("loss", G=5.0)
-    s.amb = FixedTemperature("amb", T=300.0)
-    s.heater = Heater("heater")
-    bt.connect(s.mass.port, s.loss.port_a, s.heater.port)
-    bt.connect(s.loss.port_b, s.amb.port)
-    res = bt.simulate(s, 2000.0, dt=5.0, rtol=1e-10, atol=1e-10)
+    res = thermostat_run()
     assert len(res.events) > 40
     assert counts["integrations"] / len(res.events) < 5.5
+    # the first switch to 1e-8 of its closed form, as the thermostat test has it to 1e-7
     assert res.events[0][0] == pytest.approx(np.log(2) * 1000 / 5, rel=1e-8)
-    # every switch at its threshold: 350 K off, 340 K on
-    T = res["mass.T"]
-    assert T.max() < 350 + 1e-6 and T[res.t > 200].min() > 340 - 1e-6
+
 
 def heated_mass():
     s = Component("heated")
