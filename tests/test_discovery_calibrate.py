@@ -29,6 +29,29 @@ def test_prediction_and_sensitivity_match_the_closed_form():
     assert np.max(np.abs(pred.jac["T_mass_K"][:, 0] - exact)) < 1e-4 * np.max(np.abs(exact))
 
 
+
+def test_a_finite_difference_steps_back_where_the_step_forward_does_not_simulate(monkeypatch):
+    """A model with events is differenced by simulations; one that fails a step forward
+    (a thermostat where the fan loop's solver gave up) is differenced backward, not the
+    end of its candidate's fit."""
+    from benchtwin.errors import SimulationError
+    traj = rc_trajectory([Free("wall.G")])
+    traj.jacobian_method = "finite differences (test)"
+    theta0 = traj.theta0()
+    values = traj._values
+
+    def failing_forward(theta):
+        if theta[0] > theta0[0]:
+            raise SimulationError("the integrator failed (test)")
+        return values(theta)
+
+    monkeypatch.setattr(traj, "_values", failing_forward)
+    pred = traj.predict(theta0, jacobian=True)
+    t = traj.t
+    exact = -100.0 * t / thermal_rc.C * np.exp(-thermal_rc.G * t / thermal_rc.C) * thermal_rc.G
+    # a one-sided difference of step 1e-3: first-order accurate
+    assert np.max(np.abs(pred.jac["T_mass_K"][:, 0] - exact)) < 2e-3 * np.max(np.abs(exact))
+
 def test_calibration_recovers_the_conductance_within_its_interval():
     traj = rc_trajectory([Free("wall.G", value=1.2)])
     rng = np.random.default_rng(4)

@@ -218,10 +218,31 @@ def test_a_fouled_radiator_is_named_behind_a_cycling_fan():
 
 
 @pytest.mark.slow
+def test_a_fouled_radiator_behind_the_fan_with_the_uncertain_block_over_400_s():
+    """The cooling profile's two uncertain block parameters beside the radiator's: the
+    record's first third is warm-up only, and a fit on it left the conductance anywhere
+    along its valley (1620 -> 752 W/K), from where the whole record's fit ended at
+    chi2/n 208, worse than the nominal model's 22.5. The first part now holds the
+    model's first two switches, and the parts double: found, UA within its 95 %
+    interval (22.7 s here)."""
+    from benchtwin.discovery.systems import cooling_loop_profile
+    from benchtwin.examples import fan_cooling
+    frame = fan_cooling_data(seed=42, t_end=400.0, **{"radiator.UA": 1200.0})
+    profile = dict(cooling_loop_profile(fan_cooling), effects=["radiator_fouling"])
+    rep = discover("fan_cooling", frame, profile=profile, regression=False).report
+    assert rep["verdict"] == "explained", rep["log"]
+    assert rep["added"] == ["radiator_fouling"]
+    found = {p["path"]: p for p in rep["effects"][0]["parameters"]}
+    lo, hi = found["radiator.UA"]["ci95"]
+    assert lo - 5 < 1200.0 < hi + 5
+
+
+@pytest.mark.slow
 @full
 def test_a_fouled_radiator_behind_the_fan_with_the_uncertain_block_over_600_s():
     """Ten fan cycles and the cooling profile's two uncertain block parameters: found
-    with the fit started from one on the record's first third (242 s here)."""
+    with the fit started from ones on growing parts of the record (192 s here; 231 s
+    with one part, the first third)."""
     from benchtwin.discovery.systems import cooling_loop_profile
     from benchtwin.examples import fan_cooling
     frame = fan_cooling_data(seed=42, t_end=600.0, **{"radiator.UA": 1200.0})

@@ -387,9 +387,7 @@ class Trajectory:
                         J[:, j] = 0.0
                         J[col * n:(col + 1) * n, j] = self.scale[j]
                         continue
-                    step = theta.copy()
-                    step[j] += h
-                    J[:, j] = (self._values(step) - yv) / h
+                    J[:, j] = self._difference(theta, j, h, yv)
         if not np.all(np.isfinite(yv)):
             raise SimulationError("the simulation on the measured inputs gave NaN",
                                   hint="check the parameter values and bounds")
@@ -399,6 +397,18 @@ class Trajectory:
             J = J if J is not None else np.zeros((len(yv), 0))
             jac = {ch.column: J[i * n:(i + 1) * n] for i, ch in enumerate(self.outputs)}
         return Prediction(self.t, y, theta, jac)
+
+    def _difference(self, theta, j, h, yv):
+        """Forward difference of the predictions in quantity ``j``; backward where the
+        step forward does not simulate (a thermostat near where the loop's solver gave
+        up), so that one such point does not end the fit."""
+        step = theta.copy()
+        step[j] += h
+        try:
+            return (self._values(step) - yv) / h
+        except SimulationError:
+            step[j] = theta[j] - h
+            return (yv - self._values(step)) / h
 
     def _values(self, theta):
         if self.has_events:
@@ -416,6 +426,12 @@ class Trajectory:
                                   + f" ({failure_summary(str(exc))})",
                                   hint="check the parameter values and bounds") from None
 
+
+    def event_times(self, theta):
+        """Times (s) of the events a simulation at ``theta`` meets over the record (a
+        model with events only)."""
+        self._simulated(theta)
+        return [t for t, _, _ in self._last_events]
 
     def _simulated(self, theta):
         """The predictions at ``theta`` from the simulator, which locates events; one
@@ -449,6 +465,7 @@ class Trajectory:
             warnings.simplefilter("ignore")
             res = sim.simulate(self.t[-1], t0=self.t[0], t=self.t, inputs=inputs,
                                params=params, x0=x0, rtol=self.rtol, atol=self.atol)
+        self._last_events = res.events
         rows = []
         for i, ch in enumerate(self.outputs):
             rows.append(np.asarray(res[ch.path], dtype=float) * ch.gain + offsets.get(i, 0.0))

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import SimulationError
 from .calibrate import calibrate
 from .catalogue import catalogue
 from .effects.base import column_kind
@@ -84,9 +85,12 @@ class Discovery:
     log: list = field(default_factory=list)
 
 
-#: a model with events is first fitted on this fraction of the record (see
-#: ``Workflow._prefix_start``), when that holds at least PREFIX_MIN_SAMPLES samples
+#: a model with events is first fitted on a part of the record: one holding its first
+#: two events, then PREFIX_GROWTH times as much, and so on, each fit starting from the
+#: one before; where it has fewer events, this fraction of the record (see
+#: ``Workflow._prefix_start``). Parts shorter than PREFIX_MIN_SAMPLES samples are left out
 PREFIX_FRACTION = 1.0 / 3.0
+PREFIX_GROWTH = 2.0
 PREFIX_MIN_SAMPLES = 60
 
 
@@ -171,8 +175,15 @@ class Workflow:
         # effects whose sensitivities failed once go straight to finite differences
         if any(e.id in self.fd_effects for e in variant.effects):
             traj.jacobian_method = "finite differences (sensitivities failed)"
-        fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask,
-                        theta0=self._prefix_start(traj, variant, U, free))
+        start = self._prefix_start(traj, variant, U, free)
+        try:
+            fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask, theta0=start)
+        except SimulationError:
+            if start is None:
+                raise
+            # the parts' fit led where the whole record does not simulate (a thermostat
+            # driven to its bound on the fan loop): from the model's values instead
+            fit = calibrate(traj, self.meas.outputs, self.sigma, self.cal_mask)
         pred = fit.prediction
         ana = analyse(self.meas.t, self.meas.outputs, pred.y, self.sigma, self.meas.inputs,
                       floored=self.noise_floors)
@@ -190,28 +201,58 @@ class Workflow:
         return tr
 
     def _prefix_start(self, traj, variant, U, free):
-        """Start values for a model with events, from a fit on the record's first
-        :data:`PREFIX_FRACTION`; None otherwise (the model's values).
+        """Start values for a model with events, from fits on growing parts of the record
+        (the first two events, then :data:`PREFIX_GROWTH` times as much, up to the
+        whole), or where the model meets fewer events than two, on its first
+        :data:`PREFIX_FRACTION`; None for a model without events (the model's values).
 
         A limit cycle's phase drifts with its parameters, and the drift adds up cycle by
         cycle: over a long record the misfit has a local minimum for every cycle gained
-        or lost (a fouled radiator behind a cycling fan, 600 s, was not found). Over the
-        first cycles the phase is still near, so that fit lands in the right valley, and
-        the whole record's fit starts from it (continuation in record length)."""
+        or lost. A fit on a part of the record sees few cycles, so it lands in the right
+        valley, and each longer part's fit starts from the shorter one's, within the
+        valley that twice as many cycles leave (continuation in record length). A fouled
+        radiator behind a cycling fan, 400 s with the block's two uncertain parameters:
+        fitted on the first third (warm-up only) and then the whole, the conductance ended
+        at 772 W/K for 1200 (chi2/n 208); on the first 208 s (two switches) and then the
+        whole, at 1202."""
         if not traj.has_events or not free:
             return None
-        m = int(len(self.meas.t) * PREFIX_FRACTION)
-        if m < PREFIX_MIN_SAMPLES:
-            return None
-        short = Trajectory(variant.csys, self.meas.t[:m], U[:, :m], self.subject.outputs,
-                           free, rtol=self.rtol, atol=self.rtol * 1e-2)
-        cut = {c: v[:m] for c, v in self.meas.outputs.items()}
-        sigma = {c: np.broadcast_to(np.asarray(v, float), (len(self.meas.t),))[:m]
-                 for c, v in self.sigma.items()}
+        n, t = len(self.meas.t), self.meas.t
         try:
-            return calibrate(short, cut, sigma, self.cal_mask[:m]).theta
-        except Exception:  # noqa: BLE001 -- the whole record's fit starts from the model
-            return None
+            times = traj.event_times(traj.theta0())
+        except Exception:  # noqa: BLE001 -- one part, the first third
+            times = []
+        if len(times) >= 2:
+            # a cycle: the first part holds two events of the model as it starts (a fan's
+            # first on and off) and a tenth more. A part with none leaves the parameters
+            # that only the cycles measure anywhere along their valley (a fouled
+            # radiator's conductance went from its start of 1620 to 752 W/K on a warm-up
+            # alone, and no cycle after brought it back to 1200)
+            m = int(np.searchsorted(t, times[1] + 0.1 * (times[1] - t[0]), side="right"))
+            stages = []
+            while m < n:
+                if m >= PREFIX_MIN_SAMPLES:
+                    stages.append(int(m))
+                m *= PREFIX_GROWTH
+        else:
+            # no cycle (a run-down that ends when the shaft stops): no phase to drift,
+            # and a part between the third and the whole led the Stribeck fit of the
+            # coast-down to chi2/n 7.1 instead of 0.83, its parameters free along the
+            # valley the high speeds leave
+            m = int(n * PREFIX_FRACTION)
+            stages = [m] if m >= PREFIX_MIN_SAMPLES else []
+        theta = None
+        for m in stages:
+            short = Trajectory(variant.csys, self.meas.t[:m], U[:, :m], self.subject.outputs,
+                               free, rtol=self.rtol, atol=self.rtol * 1e-2)
+            cut = {c: v[:m] for c, v in self.meas.outputs.items()}
+            sigma = {c: np.broadcast_to(np.asarray(v, float), (n,))[:m]
+                     for c, v in self.sigma.items()}
+            try:
+                theta = calibrate(short, cut, sigma, self.cal_mask[:m], theta0=theta).theta
+            except Exception:  # noqa: BLE001 -- the longer fits start from the last one made
+                break
+        return theta
 
     def _candidate(self, effects, warm, round_):
         e = effects[-1]
