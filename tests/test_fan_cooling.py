@@ -187,3 +187,25 @@ def test_a_run_started_past_a_switch_threshold_is_warned_of():
         bt.simulate(csys, 60.0, dt=1.0, inputs=traffic)
         on = bt.simulate(csys, 60.0, dt=1.0, inputs=traffic, x0=hot, params={"switch.on": 1.0})
     assert on["switch.y"][0] == fan_cooling.V_FAN  # the switch puts 24 V on the motor
+
+
+@pytest.mark.parametrize("rtol", [1e-6, 1e-7])
+def test_the_fan_loop_with_a_thermostat_runs_at_every_tolerance(rtol):
+    """A piece of integration runs past the next event and is cut back to it once the
+    event is found. With a thermostat, the loop 10 s past a missed fan switch-on is
+    beyond what the solver follows: IDA_CONV_FAIL at rtol 1e-6 and 1e-7, where 1e-8
+    ran (whether a piece got that far hung on where the switch before it was located:
+    the locator of 8d0b145 failed here, the one before it on a discovery candidate's
+    parameters). A failed piece is now integrated again in shorter ones,
+    which meet the event first. The run agrees with one at rtol 1e-9, every switch
+    included."""
+    system = fan_cooling.build(thermostat=True)
+    t, inputs = fan_cooling.schedule(400.0, 1.0)
+    reference = bt.simulate(system, 400.0, t=t, inputs=inputs, rtol=1e-9, atol=1e-11)
+    res = bt.simulate(system, 400.0, t=t, inputs=inputs, rtol=rtol, atol=rtol * 1e-2)
+    assert [label for _, _, label in res.events] == \
+        [label for _, _, label in reference.events]
+    assert len(res.events) > 10
+    np.testing.assert_allclose([e[0] for e in res.events], [e[0] for e in reference.events],
+                               atol=1e4 * rtol)
+    assert np.max(np.abs(res["engine_out.T"] - reference["engine_out.T"])) < 1e4 * rtol

@@ -274,8 +274,17 @@ class Simulator:
                 ua = np.array([sg.at(ta) for sg in signals])
                 ub = np.array([sg.before(tb) if not sg.linear else sg.at(t_piece)
                                for sg in signals])
-                xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver, max_step,
-                                         z_solved=z_solved)
+                try:
+                    xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver,
+                                             max_step, z_solved=z_solved)
+                except SimulationError:
+                    if lookahead is None or len(idx) <= 1:
+                        raise
+                    # the piece may have run past an event into states the model cannot
+                    # follow (the fan loop's thermostat, its fan still off 10 s after the
+                    # switch-on temperature): shorter pieces meet the event first
+                    lookahead = max(1, len(idx) // 8)
+                    continue
                 hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub, rtol, atol)
                 if hit is None:
                     n_out = len(idx)
