@@ -374,6 +374,31 @@ def test_integrator_failure_is_a_simulation_error_with_the_span():
     assert np.allclose(res["body.x"], 1.0 / (1.0 - res.t), rtol=1e-7)
 
 
+
+def test_a_failure_no_event_explains_is_reported_after_a_bounded_retry(monkeypatch):
+    """A failed piece of a model with events is integrated again in shorter pieces (it
+    may have run past an event into states the model cannot follow); where those fail
+    again before any event, the model itself fails, and the run ends there."""
+    from benchtwin.errors import SimulationError
+    from benchtwin.library.control import Step
+    from benchtwin.solver.simulate import Simulator
+    calls = {"n": 0}
+    integrate = Simulator._integrate
+
+    def counted(self, *a, **k):
+        calls["n"] += 1
+        return integrate(self, *a, **k)
+
+    monkeypatch.setattr(Simulator, "_integrate", counted)
+    s = Component("escape_sys")
+    s.body = FiniteEscape("body")
+    s.step = Step("step", height=1.0, start_time=5.0)  # an event, never reached
+    with pytest.raises(SimulationError) as info:
+        bt.simulate(s, 2.0, dt=0.001)  # 2,000 output points
+    # the escape at t = 1 s, in the last piece tried: an eighth of the first
+    assert "between t = 0.75 s and 1 s" in str(info.value)
+    assert calls["n"] == 5  # the whole run, then four eighths of it
+
 def test_adams_method_integrates_an_ode_to_its_closed_form_and_refuses_a_dae():
     from benchtwin.solver import Simulator, build
     s = Component("escape_sys")

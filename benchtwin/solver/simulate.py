@@ -246,6 +246,7 @@ class Simulator:
         # an event a piece spans twice the points the last one took to its event, and
         # twice as many again each time it reaches its end without one
         lookahead = FIRST_LOOKAHEAD if self.s.events else None
+        ceiling = None  # the look-ahead's bound after a failed piece, until the next event
         for tb in edges:
             while True:
                 # output points after k up to tb (the grid is sorted): one binary search,
@@ -278,12 +279,14 @@ class Simulator:
                     xs, zs = self._integrate(pts, x, z, p, ua, ub, rtol, atol, solver,
                                              max_step, z_solved=z_solved)
                 except SimulationError:
-                    if lookahead is None or len(idx) <= 1:
+                    if lookahead is None or len(idx) <= 1 or ceiling is not None:
+                        # no event ahead, or the shorter pieces failed again before
+                        # meeting one: the model's own failure
                         raise
                     # the piece may have run past an event into states the model cannot
                     # follow (the fan loop's thermostat, its fan still off 10 s after the
                     # switch-on temperature): shorter pieces meet the event first
-                    lookahead = max(1, len(idx) // 8)
+                    lookahead = ceiling = max(1, len(idx) // 8)
                     continue
                 hit = self._first_crossing(pts, x, z, xs, zs, p, ua, ub, rtol, atol)
                 if hit is None:
@@ -296,7 +299,9 @@ class Simulator:
                     z_solved = False
                     if truncated:
                         ta = t_piece
-                        lookahead *= 2
+                        # (below a failed piece's eighth until an event is found)
+                        lookahead = 2 * lookahead if ceiling is None \
+                            else min(2 * lookahead, ceiling)
                         continue
                     ta = tb
                     if tb in bps and self.c.nz:
@@ -310,6 +315,7 @@ class Simulator:
                 j, ev_index, te, xe, ze, g_before = hit  # crossing after pts[j]
                 n_out = int(np.searchsorted(grid[idx], te, side="left"))  # points before te
                 lookahead = max(MIN_LOOKAHEAD, 2 * (n_out + 1))
+                ceiling = None
                 X[:, k + 1:k + 1 + n_out] = xs[:, :n_out]
                 Z[:, k + 1:k + 1 + n_out] = zs[:, :n_out]
                 P[:, k + 1:k + 1 + n_out] = p[:, None]
