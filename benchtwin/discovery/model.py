@@ -426,7 +426,6 @@ class Trajectory:
                                   + f" ({failure_summary(str(exc))})",
                                   hint="check the parameter values and bounds") from None
 
-
     def event_times(self, theta):
         """Times (s) of the events a simulation at ``theta`` meets over the record (a
         model with events only)."""
