@@ -132,8 +132,8 @@ class Event:
     A condition on time and parameters only (a switch at a given time) is caught up
     at the start of a run from a later ``t0``: with direction +1 where it is at or
     above zero there, -1 at or below, 0 where it has crossed between t = 0 and t0;
-    each once, in the order they crossed. Conditions on states are not: the states'
-    start values are taken as given.
+    once per condition (a table's next switch is a new one), in the order they crossed.
+    Conditions on states are not: the states' start values are taken as given.
     """
 
     def __init__(self, condition, direction=0, update=None, reinit=None, label=None):
