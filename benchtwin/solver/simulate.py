@@ -691,13 +691,13 @@ class Simulator:
         if not self.c.time_events:  # the usual case: no condition to evaluate
             return x, p, fired
         d = self._directions
-        either_way = t0 > 0 and any(d[k] == 0 for k in self.c.time_events)
+        later = t0 > 0  # a run from t = 0 or before has nothing to catch up in order
         fired_at = {}  # event -> its condition's value when it fired
         for _ in range(10000):
             g = self._g(x, z, p, u, t0)
             # the conditions at t = 0 with the discrete values as they are now (a time
             # event's condition reads only time and parameters)
-            g_ref = self._g(x, z, p, u, 0.0) if either_way else None
+            g_ref = self._g(x, z, p, u, 0.0) if later else None
             due = [k for k in self.c.time_events
                    if ((d[k] > 0 and g[k] >= 0) or (d[k] < 0 and g[k] <= 0)
                        or (d[k] == 0 and g_ref is not None
