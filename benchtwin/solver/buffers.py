@@ -38,16 +38,11 @@ def first_output(f, *args):
     its dense shape: a Function called with numpy arrays converts each one to a DM
     element by element, 3.8 ms for the 513 columns of an event scan whose own
     evaluation takes 0.2 ms."""
-    buf, evaluate = f.buffer()
-    keep = [np.asarray(a, dtype=float).ravel(order="F") for a in args]
-    for k, a in enumerate(keep):
-        buf.set_arg(k, memoryview(a))
-    values = np.zeros(f.nnz_out(0))
-    buf.set_res(0, memoryview(values))
-    evaluate()
-    if f.sparsity_out(0).is_dense():
-        return values.reshape(f.size_out(0), order="F")
-    full = np.zeros(f.size_out(0))
+    name = f.name_out(0)
+    out, _ = call_into_numpy(f, dict(zip(f.name_in(), args)), (name,))
     sp = f.sparsity_out(0)
-    full[tuple(np.array(sp.get_triplet()))] = values
+    if sp.is_dense():
+        return out[name]
+    full = np.zeros(f.size_out(0))  # the nonzeros in the places of the pattern
+    full[tuple(np.array(sp.get_triplet()))] = out[name]
     return full
